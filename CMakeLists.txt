@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.20)
+project(munsat VERSION 0.1.0 LANGUAGES CXX)
+
+# Release by default: the solver and the DEM are numerics; a Debug build is opt-in.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(MUNSAT_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MUNSAT_BUILD_BENCH "Build the Google Benchmark programs in bench/" ON)
+option(MUNSAT_NATIVE "Compile for the build machine's CPU (-march=native)" OFF)
+
+# Every dependency is a Debian package installed by scripts/setup.sh; nothing is fetched.
+find_package(SUNDIALS 6 REQUIRED COMPONENTS cvodes)
+find_package(HDF5 REQUIRED COMPONENTS C CXX)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(CLI11 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(MUNSAT_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+# Sources include each other as "common/...", "tablegen/...", "runtime/...".
+set(MUNSAT_SOURCE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_subdirectory(common)
+add_subdirectory(tablegen)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/runtime/CMakeLists.txt)
+  add_subdirectory(runtime)
+endif()
+
+if(MUNSAT_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+if(MUNSAT_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

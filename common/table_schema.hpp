@@ -1,0 +1,62 @@
+#pragma once
+// The HDF5 capillary-table schema shared by munsat-tablegen (writer) and the lookup (reader).
+// Documented for users in tables/README.md; bump kSchemaVersion on any incompatible change.
+//
+// Grid: axes ustar[n_u] (u* = u_c R2/gamma, increasing), theta_deg[n_t], r[n_r] (R2/R1 >= 1),
+// and a per-curve gap axis built from the uniform parameter s_j = j/(n_gap-1) in [0, 1]:
+//     gap(s) = d_rupt - (d_rupt - d_min) s^2        (s = 0 at rupture, s = 1 at d_min)
+// so points crowd towards the rupture fold, where quantities go like sqrt(d_rupt - d).
+// d_min is 0 (contact) unless the stable branch ends above contact (large r, small u*).
+// Every bridge quantity is a dataset of shape [n_u, n_t, n_r, n_gap] under /bridge/;
+// per-curve values (shape [n_u, n_t, n_r]) live under /curve/.
+#include <array>
+#include <cmath>
+#include <string_view>
+
+namespace munsat::table_schema {
+
+inline constexpr int kSchemaVersion = 1;
+inline constexpr std::string_view kFormatName = "munsat-capillary-table";
+
+// Root attributes.
+inline constexpr std::string_view kAttrFormat = "format";                  // == kFormatName
+inline constexpr std::string_view kAttrSchemaVersion = "schema_version";  // int
+inline constexpr std::string_view kAttrGeneratorVersion = "generator_version";
+inline constexpr std::string_view kAttrScaling = "scaling";              // text, bridge-math.md conventions
+inline constexpr std::string_view kAttrMaterial = "material";            // spec's material name
+inline constexpr std::string_view kAttrSurfaceTension = "surface_tension_N_per_m";
+inline constexpr std::string_view kAttrRelTolerance = "solver_rel_tolerance";
+inline constexpr std::string_view kAttrSpec = "spec_toml";               // the spec text, verbatim
+inline constexpr std::string_view kAttrGapParametrisation = "gap_parametrisation";
+
+// Axes (1-D datasets).
+inline constexpr std::string_view kAxisUstar = "/axes/ustar";
+inline constexpr std::string_view kAxisTheta = "/axes/theta_deg";
+inline constexpr std::string_view kAxisRatio = "/axes/r";
+inline constexpr std::string_view kAxisS = "/axes/s";  // uniform in [0, 1]
+
+// Per-curve datasets [n_u, n_t, n_r].
+inline constexpr std::string_view kCurveRupture = "/curve/rupture_gap";  // d_rupt / R2
+inline constexpr std::string_view kCurveMinGap = "/curve/min_gap";      // d_min / R2 (0: reaches contact)
+inline constexpr std::string_view kCurveStatus = "/curve/status";       // int: 0 ok, >0 see CurveStatus
+
+enum class CurveStatus : int { kOk = 0, kEndsAboveContact = 1, kFailed = 2 };
+
+// Per-bridge datasets [n_u, n_t, n_r, n_gap], all double, all dimensionless (scaling.hpp).
+inline constexpr std::string_view kBridgeGroup = "/bridge";
+inline constexpr std::array<std::string_view, 18> kBridgeQuantities = {
+    "gap",        "volume",     "force",       "delta1_deg",  "delta2_deg",  "neck_radius",
+    "area",       "energy",     "mu_Vw_ax",    "mu_Ssw_ax",   "mu_Ssw_tr",   "mu_Saw_ax",
+    "mu_Saw_tr",  "mu_Gamma_ax", "mu_Gamma_tr", "dforce_ds",   "dvolume_ds", "identity_residual"};
+// dforce_ds, dvolume_ds: derivatives along the s axis above (finite at the fold), for Hermite lookup.
+// "valid" (uint8, same shape): 1 where the bridge was solved; a 0 point is never used by the lookup.
+inline constexpr std::string_view kBridgeValid = "/bridge/valid";
+
+inline double gap_from_s(double s, double rupture_gap, double min_gap) {
+  return rupture_gap - (rupture_gap - min_gap) * s * s;
+}
+inline double s_from_gap(double gap, double rupture_gap, double min_gap) {
+  return std::sqrt((rupture_gap - gap) / (rupture_gap - min_gap));
+}
+
+}  // namespace munsat::table_schema

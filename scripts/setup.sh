@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Installs every Debian package that munsat's build, tests and plots need (run as root).
+# Reference codes for benchmarks (yade, liggghts) are NOT installed here: see bench/README.md.
+set -euo pipefail
+packages=(
+  build-essential cmake pkg-config git
+  libsundials-dev libhdf5-dev libeigen3-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libcli11-dev libtomlplusplus-dev libfmt-dev nlohmann-json3-dev libnanoflann-dev
+  python3 python3-numpy python3-matplotlib python3-h5py
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "setup: installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}"
+else
+  echo "setup: all ${#packages[@]} Debian packages present"
+fi

@@ -1,0 +1,15 @@
+# One GoogleTest executable per tests/test_*.cpp; each links every munsat library that exists.
+include(GoogleTest)
+file(GLOB MUNSAT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+set(MUNSAT_TEST_LIBS munsat_common munsat_tablegen)
+if(TARGET munsat_runtime)
+  list(APPEND MUNSAT_TEST_LIBS munsat_runtime)
+endif()
+foreach(src ${MUNSAT_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE ${MUNSAT_TEST_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    MUNSAT_SOURCE_DIR="${MUNSAT_SOURCE_ROOT}" MUNSAT_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} DISCOVERY_TIMEOUT 60)
+endforeach()

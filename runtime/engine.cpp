@@ -1,0 +1,535 @@
+#include "runtime/engine.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+namespace munsat::runtime {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+inline double sgn(double x) { return static_cast<double>((x > 0.0) - (x < 0.0)); }
+}  // namespace
+
+void Particles::resize(std::size_t n) {
+  for (auto* a : {&s, &v, &w, &f, &t, &sref})
+    for (auto& c : *a) c.resize(n, 0.0);
+  for (auto& c : q) c.resize(n, 0.0);
+  r.resize(n); m.resize(n); inv_m.resize(n); inv_I.resize(n); id.resize(n);
+}
+
+void Particles::add(const Vec3& s_, double radius, double density, std::int64_t ident) {
+  const std::size_t k = size();
+  resize(k + 1);
+  for (int d = 0; d < 3; ++d) s[d][k] = s_[d];
+  q[0][k] = 1.0;
+  r[k] = radius;
+  m[k] = 4.0 / 3.0 * kPi * radius * radius * radius * density;
+  inv_m[k] = 1.0 / m[k];
+  inv_I[k] = 1.0 / (0.4 * m[k] * radius * radius);
+  id[k] = ident;
+}
+
+void Pairs::resize(std::size_t n) {
+  i.resize(n); j.resize(n); kn.resize(n);
+  for (auto* a : {&shift, &fs, &nprev, &f, &c})
+    for (auto& x : *a) x.resize(n, 0.0);
+  touching.resize(n, 0); bridge.resize(n, 0);
+  fn.resize(n, 0.0); h.resize(n, 0.0);
+}
+
+void Engine::set_params(const EngineParams& ep) {
+  par = ep;
+  model.tangential.ratio = ep.stiffness_ratio;
+  model.tangential.tan_phi = ep.tan_phi;
+}
+
+void Engine::set_friction_deg(double deg) {
+  par.tan_phi = std::tan(deg * kPi / 180.0);
+  model.tangential.tan_phi = par.tan_phi;
+}
+
+double Engine::r_max() const {
+  return p.size() ? *std::max_element(p.r.begin(), p.r.end()) : 0.0;
+}
+double Engine::r_mean() const {
+  if (!p.size()) return 0.0;
+  return std::accumulate(p.r.begin(), p.r.end(), 0.0) / static_cast<double>(p.size());
+}
+
+double Engine::critical_dt() const {
+  if (!p.size()) return 0.0;
+  const double mmin = *std::min_element(p.m.begin(), p.m.end());
+  const double rm = r_max();
+  const double knmax = LinearNormal::stiffness(par.young, rm, rm);
+  const double ksmax = par.stiffness_ratio * knmax;
+  double t = std::sqrt(mmin / knmax);
+  if (ksmax > 0.0) t = std::min(t, std::sqrt(mmin / (3.5 * ksmax)));
+  return t;
+}
+
+void Engine::update_dt() { dt = par.dt_fixed > 0.0 ? par.dt_fixed : par.dt_fraction * critical_dt(); }
+
+bool Engine::list_invalid() const {
+  if (need_build) return true;
+  const Mat3 E = H * Href.inverse() - Mat3::Identity();
+  const double cut = 2.0 * rmax_cache_ + par.gap + skin_cache_;
+  return 2.0 * max_disp + E.norm() * cut > skin_cache_;
+}
+
+void Engine::build_list() {
+  const std::size_t n = p.size();
+  rmax_cache_ = r_max();
+  skin_cache_ = skin();
+  // wrap into the primary cell
+  for (int d = 0; d < 3; ++d)
+    for (std::size_t k = 0; k < n; ++k) {
+      double& x = p.s[d][k];
+      x -= std::floor(x);
+      if (x >= 1.0) x = 0.0;
+    }
+  const double skin_ = skin_cache_;
+  const double cut = 2.0 * rmax_cache_ + par.gap + skin_;
+  const double V = volume();
+  std::array<int, 3> nb{};
+  bool brute = false;
+  for (int d = 0; d < 3; ++d) {
+    const Vec3 a = H.col((d + 1) % 3), b = H.col((d + 2) % 3);
+    const double width = V / a.cross(b).norm();
+    double nbd = std::floor(width / cut);
+    nbd = std::min(nbd, 1024.0);
+    nb[d] = std::max(1, static_cast<int>(nbd));
+    if (nb[d] < 3) brute = true;
+  }
+  while (!brute && static_cast<double>(nb[0]) * nb[1] * nb[2] > 8.0 * static_cast<double>(n) + 64.0) {
+    const int d = static_cast<int>(std::max_element(nb.begin(), nb.end()) - nb.begin());
+    nb[d] = std::max(3, nb[d] / 2 + 1);
+    if (nb[0] == 3 && nb[1] == 3 && nb[2] == 3) break;
+  }
+  const std::size_t nbins = brute ? 1 : static_cast<std::size_t>(nb[0]) * nb[1] * nb[2];
+  auto bin_of = [&](std::size_t k, int d) {
+    int b = static_cast<int>(p.s[d][k] * nb[d]);
+    return std::min(std::max(b, 0), nb[d] - 1);
+  };
+  // spatial sort (counting sort by bin): perm[new] = old
+  std::vector<std::int32_t> perm(n), inv(n);
+  std::vector<std::size_t> start(nbins + 1, 0);
+  std::vector<std::size_t> binidx(n, 0);
+  if (!brute) {
+    for (std::size_t k = 0; k < n; ++k) {
+      binidx[k] = (static_cast<std::size_t>(bin_of(k, 0)) * nb[1] + bin_of(k, 1)) * nb[2] + bin_of(k, 2);
+      ++start[binidx[k] + 1];
+    }
+    for (std::size_t b = 0; b < nbins; ++b) start[b + 1] += start[b];
+    std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t k = 0; k < n; ++k) perm[fill[binidx[k]]++] = static_cast<std::int32_t>(k);
+  } else {
+    std::iota(perm.begin(), perm.end(), 0);
+    start[1] = n;
+  }
+  for (std::size_t k = 0; k < n; ++k) inv[perm[k]] = static_cast<std::int32_t>(k);
+  {
+    std::vector<double> tmp(n);
+    auto apply = [&](std::vector<double>& a) {
+      for (std::size_t k = 0; k < n; ++k) tmp[k] = a[perm[k]];
+      a.swap(tmp);
+    };
+    for (auto* arr : {&p.s, &p.v, &p.w, &p.f, &p.t})
+      for (auto& c : *arr) apply(c);
+    for (auto& c : p.q) apply(c);
+    apply(p.r); apply(p.m); apply(p.inv_m); apply(p.inv_I);
+    std::vector<std::int64_t> ti(n);
+    for (std::size_t k = 0; k < n; ++k) ti[k] = p.id[perm[k]];
+    p.id.swap(ti);
+  }
+  for (int d = 0; d < 3; ++d) p.sref[d] = p.s[d];
+  Href = H;
+  max_disp = 0.0;
+
+  // history of the old list, keyed by new indices
+  struct Old { std::uint64_t key; std::int32_t idx; bool flip; };
+  std::vector<Old> old;
+  old.reserve(pairs.size());
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    if (!pairs.touching[k] && !pairs.bridge[k]) continue;
+    std::int32_t a = inv[pairs.i[k]], b = inv[pairs.j[k]];
+    bool flip = false;
+    if (a > b) { std::swap(a, b); flip = true; }
+    old.push_back({(static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b),
+                   static_cast<std::int32_t>(k), flip});
+  }
+  std::sort(old.begin(), old.end(), [](const Old& x, const Old& y) { return x.key < y.key; });
+
+  // candidate pairs, per fixed chunk of particles, concatenated in order
+  struct Cand { std::int32_t i, j; std::int8_t sx, sy, sz; };
+  std::vector<std::vector<Cand>> chunks(kChunks);
+  const Mat3 Hc = H;
+  const double gap = par.gap;
+#pragma omp parallel for schedule(static)
+  for (int c = 0; c < kChunks; ++c) {
+    const std::size_t b0 = n * c / kChunks, b1 = n * (c + 1) / kChunks;
+    auto& out = chunks[c];
+    auto test = [&](std::size_t i, std::size_t j, int sx, int sy, int sz) {
+      const Vec3 ds(p.s[0][j] + sx - p.s[0][i], p.s[1][j] + sy - p.s[1][i], p.s[2][j] + sz - p.s[2][i]);
+      const double rc = p.r[i] + p.r[j] + gap + skin_;
+      if ((Hc * ds).squaredNorm() < rc * rc)
+        out.push_back({static_cast<std::int32_t>(i), static_cast<std::int32_t>(j),
+                       static_cast<std::int8_t>(sx), static_cast<std::int8_t>(sy),
+                       static_cast<std::int8_t>(sz)});
+    };
+    for (std::size_t i = b0; i < b1; ++i) {
+      if (brute) {
+        for (std::size_t j = i + 1; j < n; ++j) {
+          int best[3] = {0, 0, 0};
+          double bd = 1e300;
+          int base[3];
+          for (int d = 0; d < 3; ++d) base[d] = -static_cast<int>(std::lround(p.s[d][j] - p.s[d][i]));
+          for (int ax = -1; ax <= 1; ++ax)
+            for (int ay = -1; ay <= 1; ++ay)
+              for (int az = -1; az <= 1; ++az) {
+                const Vec3 ds(p.s[0][j] + base[0] + ax - p.s[0][i], p.s[1][j] + base[1] + ay - p.s[1][i],
+                              p.s[2][j] + base[2] + az - p.s[2][i]);
+                const double dd = (Hc * ds).squaredNorm();
+                if (dd < bd) { bd = dd; best[0] = base[0] + ax; best[1] = base[1] + ay; best[2] = base[2] + az; }
+              }
+          test(i, j, best[0], best[1], best[2]);
+        }
+        continue;
+      }
+      const int bx = bin_of(i, 0), by = bin_of(i, 1), bz = bin_of(i, 2);
+      for (int dx = -1; dx <= 1; ++dx) {
+        int cx = bx + dx, sx = 0;
+        if (cx < 0) { cx += nb[0]; sx = -1; } else if (cx >= nb[0]) { cx -= nb[0]; sx = 1; }
+        for (int dy = -1; dy <= 1; ++dy) {
+          int cy = by + dy, sy = 0;
+          if (cy < 0) { cy += nb[1]; sy = -1; } else if (cy >= nb[1]) { cy -= nb[1]; sy = 1; }
+          for (int dz = -1; dz <= 1; ++dz) {
+            int cz = bz + dz, sz = 0;
+            if (cz < 0) { cz += nb[2]; sz = -1; } else if (cz >= nb[2]) { cz -= nb[2]; sz = 1; }
+            const std::size_t b = (static_cast<std::size_t>(cx) * nb[1] + cy) * nb[2] + cz;
+            for (std::size_t j = std::max(start[b], i + 1); j < start[b + 1]; ++j) test(i, j, sx, sy, sz);
+          }
+        }
+      }
+    }
+  }
+  std::size_t total = 0;
+  for (auto& c : chunks) total += c.size();
+  Pairs np_;
+  np_.resize(total);
+  {
+    std::size_t k = 0;
+    for (auto& ch : chunks)
+      for (auto& cd : ch) {
+        np_.i[k] = cd.i; np_.j[k] = cd.j;
+        np_.shift[0][k] = cd.sx; np_.shift[1][k] = cd.sy; np_.shift[2][k] = cd.sz;
+        np_.kn[k] = LinearNormal::stiffness(par.young, p.r[cd.i], p.r[cd.j]);
+        if (!old.empty()) {
+          const std::uint64_t key = (static_cast<std::uint64_t>(cd.i) << 32) | static_cast<std::uint32_t>(cd.j);
+          auto it = std::lower_bound(old.begin(), old.end(), key,
+                                     [](const Old& o, std::uint64_t kk) { return o.key < kk; });
+          if (it != old.end() && it->key == key) {
+            const double sg = it->flip ? -1.0 : 1.0;
+            for (int d = 0; d < 3; ++d) {
+              np_.fs[d][k] = sg * pairs.fs[d][it->idx];
+              np_.nprev[d][k] = sg * pairs.nprev[d][it->idx];
+            }
+            np_.touching[k] = pairs.touching[it->idx];
+            np_.bridge[k] = pairs.bridge[it->idx];
+          }
+        }
+        ++k;
+      }
+  }
+  // CSR
+  np_.off.assign(n + 1, 0);
+  for (std::size_t k = 0; k < total; ++k) { ++np_.off[np_.i[k] + 1]; ++np_.off[np_.j[k] + 1]; }
+  for (std::size_t k = 0; k < n; ++k) np_.off[k + 1] += np_.off[k];
+  np_.ent.resize(2 * total);
+  {
+    std::vector<std::int32_t> fill(np_.off.begin(), np_.off.end() - 1);
+    for (std::size_t k = 0; k < total; ++k) {
+      np_.ent[fill[np_.i[k]]++] = static_cast<std::int32_t>(2 * k);
+      np_.ent[fill[np_.j[k]]++] = static_cast<std::int32_t>(2 * k + 1);
+    }
+  }
+  pairs = std::move(np_);
+  need_build = false;
+  ++n_rebuilds;
+}
+
+template <class Model, bool Stress>
+void Engine::force_kernel(const Model& mdl) {
+  const std::size_t np = pairs.size();
+  const double h00 = H(0, 0), h01 = H(0, 1), h02 = H(0, 2), h10 = H(1, 0), h11 = H(1, 1),
+               h12 = H(1, 2), h20 = H(2, 0), h21 = H(2, 1), h22 = H(2, 2);
+  const double l00 = L(0, 0), l01 = L(0, 1), l02 = L(0, 2), l10 = L(1, 0), l11 = L(1, 1),
+               l12 = L(1, 2), l20 = L(2, 0), l21 = L(2, 1), l22 = L(2, 2);
+  const double dtl = dt;
+  const double* __restrict sx = p.s[0].data(); const double* __restrict sy = p.s[1].data();
+  const double* __restrict sz = p.s[2].data();
+  const double* __restrict vx = p.v[0].data(); const double* __restrict vy = p.v[1].data();
+  const double* __restrict vz = p.v[2].data();
+  const double* __restrict wx = p.w[0].data(); const double* __restrict wy = p.w[1].data();
+  const double* __restrict wz = p.w[2].data();
+  const double* __restrict rr = p.r.data();
+  const std::int32_t* __restrict PI = pairs.i.data(); const std::int32_t* __restrict PJ = pairs.j.data();
+  const double* __restrict shx = pairs.shift[0].data(); const double* __restrict shy = pairs.shift[1].data();
+  const double* __restrict shz = pairs.shift[2].data();
+  const double* __restrict KN = pairs.kn.data();
+  double* __restrict fsx = pairs.fs[0].data(); double* __restrict fsy = pairs.fs[1].data();
+  double* __restrict fsz = pairs.fs[2].data();
+  double* __restrict npx = pairs.nprev[0].data(); double* __restrict npy = pairs.nprev[1].data();
+  double* __restrict npz = pairs.nprev[2].data();
+  std::uint8_t* __restrict touch = pairs.touching.data();
+  double* __restrict fx = pairs.f[0].data(); double* __restrict fy = pairs.f[1].data();
+  double* __restrict fz = pairs.f[2].data();
+  double* __restrict cx = pairs.c[0].data(); double* __restrict cy = pairs.c[1].data();
+  double* __restrict cz = pairs.c[2].data();
+  double* __restrict FN = pairs.fn.data(); double* __restrict HH = pairs.h.data();
+  if (Stress) chunk_.assign(kChunks, std::array<double, 16>{});
+  std::vector<std::array<double, 9>> chunk_t(Stress ? kChunks : 0);
+  const auto& tang = mdl.tangential;
+
+#pragma omp parallel for schedule(static)
+  for (int ch = 0; ch < kChunks; ++ch) {
+    const std::size_t b0 = np * ch / kChunks, b1 = np * (ch + 1) / kChunks;
+    double acc[16] = {0};
+    double acct[9] = {0};
+    for (std::size_t k = b0; k < b1; ++k) {
+      const int i = PI[k], j = PJ[k];
+      const double dx = sx[j] - sx[i] + shx[k], dy = sy[j] - sy[i] + shy[k], dz = sz[j] - sz[i] + shz[k];
+      const double lx = h00 * dx + h01 * dy + h02 * dz;
+      const double ly = h10 * dx + h11 * dy + h12 * dz;
+      const double lz = h20 * dx + h21 * dy + h22 * dz;
+      const double d2 = lx * lx + ly * ly + lz * lz;
+      const double ri = rr[i], rj = rr[j], rs = ri + rj;
+      if (d2 >= rs * rs) {
+        if (touch[k]) { touch[k] = 0; fsx[k] = fsy[k] = fsz[k] = 0.0; }
+        if constexpr (Model::capillary_type::active) {
+          // issue 5: bridge force for pairs within their rupture distance goes here
+        }
+        continue;
+      }
+      const double d = std::sqrt(d2), inv = 1.0 / d;
+      const double nx = lx * inv, ny = ly * inv, nz = lz * inv;
+      double Fx, Fy, Fz;
+      if (!touch[k]) {
+        touch[k] = 1; Fx = Fy = Fz = 0.0;
+      } else {
+        Fx = fsx[k]; Fy = fsy[k]; Fz = fsz[k];
+        // rotate with the normal: F -= F x (n_prev x n)
+        const double ax = npy[k] * nz - npz[k] * ny, ay = npz[k] * nx - npx[k] * nz,
+                     az = npx[k] * ny - npy[k] * nx;
+        double gx = Fy * az - Fz * ay, gy = Fz * ax - Fx * az, gz = Fx * ay - Fy * ax;
+        Fx -= gx; Fy -= gy; Fz -= gz;
+        // twist: F -= F x (0.5 dt n.(w_i + w_j) n)
+        const double ang = 0.5 * dtl * (nx * (wx[i] + wx[j]) + ny * (wy[i] + wy[j]) + nz * (wz[i] + wz[j]));
+        const double tx = ang * nx, ty = ang * ny, tz = ang * nz;
+        gx = Fy * tz - Fz * ty; gy = Fz * tx - Fx * tz; gz = Fx * ty - Fy * tx;
+        Fx -= gx; Fy -= gy; Fz -= gz;
+      }
+      npx[k] = nx; npy[k] = ny; npz[k] = nz;
+      // relative velocity of j's contact point w.r.t. i's: v_j - v_i + L l - (r_i w_i + r_j w_j) x n
+      const double ox = ri * wx[i] + rj * wx[j], oy = ri * wy[i] + rj * wy[j], oz = ri * wz[i] + rj * wz[j];
+      const double vrx = vx[j] - vx[i] + l00 * lx + l01 * ly + l02 * lz - (oy * nz - oz * ny);
+      const double vry = vy[j] - vy[i] + l10 * lx + l11 * ly + l12 * lz - (oz * nx - ox * nz);
+      const double vrz = vz[j] - vz[i] + l20 * lx + l21 * ly + l22 * lz - (ox * ny - oy * nx);
+      const double vn = vrx * nx + vry * ny + vrz * nz;
+      PairKinematics kin{nx, ny, nz, rs - d, vrx - vn * nx, vry - vn * ny, vrz - vn * nz, KN[k]};
+      const double fnm = Model::normal_type::force(kin);
+      tang.update(kin, dtl, fnm, Fx, Fy, Fz);
+      fsx[k] = Fx; fsy[k] = Fy; fsz[k] = Fz;
+      fx[k] = fnm * nx + Fx; fy[k] = fnm * ny + Fy; fz[k] = fnm * nz + Fz;
+      cx[k] = ny * Fz - nz * Fy; cy[k] = nz * Fx - nx * Fz; cz[k] = nx * Fy - ny * Fx;
+      FN[k] = fnm; HH[k] = 0.5 * (rs - d);
+      if constexpr (Stress) {
+        const double nl[3] = {fnm * nx, fnm * ny, fnm * nz};
+        const double tl[3] = {Fx, Fy, Fz};
+        const double ll[3] = {lx, ly, lz};
+        for (int a = 0; a < 3; ++a)
+          for (int b = 0; b < 3; ++b) { acc[3 * a + b] += nl[a] * ll[b]; acct[3 * a + b] += tl[a] * ll[b]; }
+        acc[9] += KN[k] * lx * lx * nx * nx;
+        acc[10] += KN[k] * ly * ly * ny * ny;
+        acc[11] += KN[k] * lz * lz * nz * nz;
+        acc[12] += std::sqrt(fx[k] * fx[k] + fy[k] * fy[k] + fz[k] * fz[k]);
+        acc[13] += 1.0;
+      }
+    }
+    if constexpr (Stress) {
+      for (int a = 0; a < 16; ++a) chunk_[ch][a] = acc[a];
+      for (int a = 0; a < 9; ++a) chunk_t[ch][a] = acct[a];
+    }
+  }
+  if constexpr (Stress) {
+    Sums s;
+    const double iv = 1.0 / volume();
+    for (int ch = 0; ch < kChunks; ++ch) {
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) {
+          s.sigma_n(a, b) += chunk_[ch][3 * a + b];
+          s.sigma_t(a, b) += chunk_t[ch][3 * a + b];
+        }
+      for (int a = 0; a < 3; ++a) s.stiff[a] += chunk_[ch][9 + a];
+      s.sum_fc += chunk_[ch][12];
+      s.n_contacts += static_cast<std::int64_t>(chunk_[ch][13]);
+    }
+    s.sigma_n *= iv; s.sigma_t *= iv; s.stiff *= iv;
+    s.sigma = s.sigma_n + s.sigma_t;
+    sums = s;
+  }
+}
+
+void Engine::gather() {
+  const std::size_t n = p.size();
+  const std::int32_t* __restrict off = pairs.off.data();
+  const std::int32_t* __restrict ent = pairs.ent.data();
+  const std::uint8_t* __restrict touch = pairs.touching.data();
+  const double* __restrict fx = pairs.f[0].data(); const double* __restrict fy = pairs.f[1].data();
+  const double* __restrict fz = pairs.f[2].data();
+  const double* __restrict cx = pairs.c[0].data(); const double* __restrict cy = pairs.c[1].data();
+  const double* __restrict cz = pairs.c[2].data();
+  const double* __restrict hh = pairs.h.data();
+  const double* __restrict rr = p.r.data();
+  double* __restrict Fx = p.f[0].data(); double* __restrict Fy = p.f[1].data(); double* __restrict Fz = p.f[2].data();
+  double* __restrict Tx = p.t[0].data(); double* __restrict Ty = p.t[1].data(); double* __restrict Tz = p.t[2].data();
+  const bool want = want_sums_;
+  std::array<double, kChunks> acc{};
+#pragma omp parallel for schedule(static)
+  for (int ch = 0; ch < kChunks; ++ch) {
+    const std::size_t b0 = n * ch / kChunks, b1 = n * (ch + 1) / kChunks;
+    double a = 0.0;
+    for (std::size_t i = b0; i < b1; ++i) {
+      double ax = 0, ay = 0, az = 0, tx = 0, ty = 0, tz = 0;
+      const double ri = rr[i];
+      for (std::int32_t e = off[i]; e < off[i + 1]; ++e) {
+        const std::int32_t k = ent[e] >> 1;
+        if (!touch[k]) continue;
+        if (ent[e] & 1) { ax += fx[k]; ay += fy[k]; az += fz[k]; }
+        else { ax -= fx[k]; ay -= fy[k]; az -= fz[k]; }
+        const double arm = ri - hh[k];
+        tx -= arm * cx[k]; ty -= arm * cy[k]; tz -= arm * cz[k];
+      }
+      Fx[i] = ax; Fy[i] = ay; Fz[i] = az; Tx[i] = tx; Ty[i] = ty; Tz[i] = tz;
+      if (want) a += std::sqrt(ax * ax + ay * ay + az * az);
+    }
+    acc[ch] = a;
+  }
+  if (want) {
+    double sf = 0.0;
+    for (double a : acc) sf += a;
+    const double mean_f = n ? sf / static_cast<double>(n) : 0.0;
+    const double mean_c = sums.n_contacts ? sums.sum_fc / static_cast<double>(sums.n_contacts) : 0.0;
+    unbalanced = mean_c > 0.0 ? mean_f / mean_c : (mean_f > 0.0 ? 1e300 : 0.0);
+  }
+}
+
+void Engine::compute_forces() {
+  if (dt <= 0.0) update_dt();
+  if (list_invalid()) build_list();
+  if (want_sums_) force_kernel<DryLinearModel, true>(model);
+  else force_kernel<DryLinearModel, false>(model);
+  gather();
+}
+
+void Engine::integrate() {
+  const std::size_t n = p.size();
+  const Mat3 Hn = (Mat3::Identity() + L * dt) * H;
+  const Mat3 Hi = Hn.inverse();
+  const double dtl = dt, damp = par.damping;
+  double maxd2 = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : maxd2)
+  for (std::size_t i = 0; i < n; ++i) {
+    double vv[3];
+    for (int d = 0; d < 3; ++d) {
+      const double F = p.f[d][i];
+      double a = F * p.inv_m[i];
+      if (damp != 0.0) a *= 1.0 - damp * sgn(F * (p.v[d][i] + 0.5 * dtl * a));
+      p.v[d][i] += dtl * a;
+      vv[d] = p.v[d][i];
+      const double T = p.t[d][i];
+      double al = T * p.inv_I[i];
+      if (damp != 0.0) al *= 1.0 - damp * sgn(T * (p.w[d][i] + 0.5 * dtl * al));
+      p.w[d][i] += dtl * al;
+    }
+    double dsv[3];
+    for (int d = 0; d < 3; ++d) {
+      dsv[d] = (Hi(d, 0) * vv[0] + Hi(d, 1) * vv[1] + Hi(d, 2) * vv[2]) * dtl;
+      p.s[d][i] += dsv[d];
+    }
+    double ds[3] = {p.s[0][i] - p.sref[0][i], p.s[1][i] - p.sref[1][i], p.s[2][i] - p.sref[2][i]};
+    double d2 = 0.0;
+    for (int d = 0; d < 3; ++d) {
+      const double x = Hn(d, 0) * ds[0] + Hn(d, 1) * ds[1] + Hn(d, 2) * ds[2];
+      d2 += x * x;
+    }
+    maxd2 = std::max(maxd2, d2);
+    // orientation: q <- dq(w dt) q
+    const double wxx = p.w[0][i], wyy = p.w[1][i], wzz = p.w[2][i];
+    const double wn = std::sqrt(wxx * wxx + wyy * wyy + wzz * wzz);
+    if (wn > 0.0) {
+      const double half = 0.5 * wn * dtl, sh = std::sin(half) / wn, c = std::cos(half);
+      const double bw = c, bx = sh * wxx, by = sh * wyy, bz = sh * wzz;
+      const double aw = p.q[0][i], ax = p.q[1][i], ay = p.q[2][i], az = p.q[3][i];
+      double qw = bw * aw - bx * ax - by * ay - bz * az;
+      double qx = bw * ax + bx * aw + by * az - bz * ay;
+      double qy = bw * ay - bx * az + by * aw + bz * ax;
+      double qz = bw * az + bx * ay - by * ax + bz * aw;
+      const double qn = 1.0 / std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
+      p.q[0][i] = qw * qn; p.q[1][i] = qx * qn; p.q[2][i] = qy * qn; p.q[3][i] = qz * qn;
+    }
+  }
+  H = Hn;
+  max_disp = std::sqrt(maxd2);
+  time += dt;
+  ++step;
+}
+
+double Engine::kinetic_energy() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    double v2 = 0, w2 = 0;
+    for (int d = 0; d < 3; ++d) { v2 += p.v[d][i] * p.v[d][i]; w2 += p.w[d][i] * p.w[d][i]; }
+    e += 0.5 * p.m[i] * v2 + 0.5 * w2 / p.inv_I[i];
+  }
+  return e;
+}
+
+double Engine::porosity() const {
+  double vs = 0.0;
+  for (double r : p.r) vs += 4.0 / 3.0 * kPi * r * r * r;
+  return 1.0 - vs / volume();
+}
+
+void Engine::coordination(double& z, double& z_mech, std::int64_t& n_contacts,
+                          std::int64_t& n_rattlers) const {
+  const std::size_t n = p.size();
+  std::vector<int> cnt(n, 0);
+  n_contacts = 0;
+  for (std::size_t k = 0; k < pairs.size(); ++k)
+    if (pairs.touching[k]) { ++cnt[pairs.i[k]]; ++cnt[pairs.j[k]]; ++n_contacts; }
+  z = n ? 2.0 * static_cast<double>(n_contacts) / static_cast<double>(n) : 0.0;
+  // remove rattlers (< 2 contacts) iteratively
+  std::vector<char> gone(n, 0);
+  bool changed = true;
+  std::int64_t nc = n_contacts;
+  while (changed) {
+    changed = false;
+    for (std::size_t i = 0; i < n; ++i)
+      if (!gone[i] && cnt[i] < 2) {
+        gone[i] = 1; changed = true;
+        for (std::int32_t e = pairs.off[i]; e < pairs.off[i + 1]; ++e) {
+          const std::int32_t k = pairs.ent[e] >> 1;
+          if (!pairs.touching[k]) continue;
+          const std::int32_t o = (pairs.ent[e] & 1) ? pairs.i[k] : pairs.j[k];
+          if (!gone[o]) { --cnt[o]; --cnt[i]; --nc; }
+        }
+      }
+  }
+  n_rattlers = std::count(gone.begin(), gone.end(), 1);
+  const std::int64_t nm = static_cast<std::int64_t>(n) - n_rattlers;
+  z_mech = nm > 0 ? 2.0 * static_cast<double>(nc) / static_cast<double>(nm) : 0.0;
+}
+
+}  // namespace munsat::runtime

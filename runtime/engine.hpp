@@ -1,0 +1,157 @@
+#pragma once
+// The dry DEM core: spheres in a periodic, homogeneously deforming cell.
+//
+// State representation (documented choice):
+//   * positions are stored in REDUCED (cell) coordinates s, x = H s, where H = [a1 a2 a3] holds
+//     the cell's edge vectors as columns (YADE's Cell.hSize);
+//   * velocities v are the FLUCTUATING velocities (YADE's velocity minus velGrad * x);
+//   * the cell evolves with the velocity gradient L (YADE's Cell.velGrad): H <- (I + L dt) H;
+//   * a step moves s by H_new^{-1} v dt, so x_new = (I + L dt) x + v dt: particles follow the cell
+//     affinely and exactly (a pure affine deformation leaves s unchanged) plus their fluctuation.
+//   The relative velocity of a pair includes the affine part L l (l the branch vector with its
+//   periodic shift), as YADE's ScGeom::getIncidentVel with the cell's shiftVel.
+//
+// Time integration: leapfrog (YADE NewtonIntegrator) with Cundall's non-viscous local damping
+// per component, F_d = F (1 - damping sign(F . v_mid)), on translations and rotations.
+//
+// Neighbours: a Verlet list of pairs within r_i + r_j + gap + skin, built with cell lists in
+// reduced coordinates (bin widths from the cell's face distances, so sheared cells are handled),
+// rebuilt when 2 max|fluct. displacement| + ||H H_ref^{-1} - I||_F (2 r_max + gap + skin) > skin,
+// which bounds every pair's change of distance since the build (the list stays exact).
+// Particles are spatially sorted (by bin) at every rebuild; contact history is carried over.
+//
+// Determinism: per-pair forces go into per-pair storage (parallel over pairs), then each particle
+// gathers its pairs in a fixed CSR order (parallel over particles); reductions use a fixed number
+// of chunks summed in order. The result is bitwise independent of the thread count.
+#include <Eigen/Dense>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "runtime/models.hpp"
+
+namespace munsat::runtime {
+
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
+
+struct Particles {
+  std::array<std::vector<double>, 3> s;  // reduced positions
+  std::array<std::vector<double>, 3> v;  // fluctuating velocity (m/s)
+  std::array<std::vector<double>, 3> w;  // angular velocity (rad/s)
+  std::array<std::vector<double>, 3> f;  // force (N), contact sum
+  std::array<std::vector<double>, 3> t;  // torque (N m)
+  std::array<std::vector<double>, 4> q;  // orientation quaternion (w, x, y, z)
+  std::array<std::vector<double>, 3> sref;  // reduced positions at the last list build
+  std::vector<double> r, m, inv_m, inv_I;
+  std::vector<std::int64_t> id;  // original index (output order)
+  std::size_t size() const { return r.size(); }
+  void resize(std::size_t n);
+  void add(const Vec3& s_, double radius, double density, std::int64_t ident);
+};
+
+// The Verlet list with per-pair persistent state (contact history) and per-step outputs.
+struct Pairs {
+  std::vector<std::int32_t> i, j;
+  std::array<std::vector<double>, 3> shift;  // integer image shift of j, in reduced coords
+  std::vector<double> kn;                    // normal stiffness
+  // persistent state (lives as long as the contact / bridge)
+  std::array<std::vector<double>, 3> fs;     // shear force on j
+  std::array<std::vector<double>, 3> nprev;  // previous normal
+  std::vector<std::uint8_t> touching;        // 1 while in contact
+  std::vector<std::uint8_t> bridge;          // capillary slot (issue 5): 1 while a bridge lives
+  // per-step outputs
+  std::array<std::vector<double>, 3> f;      // total force on j (normal + shear)
+  std::array<std::vector<double>, 3> c;      // n x F_s (for torques)
+  std::vector<double> fn;                    // normal force magnitude
+  std::vector<double> h;                     // half overlap
+  // per-particle CSR: entries 2*pair + (particle is j)
+  std::vector<std::int32_t> off, ent;
+  std::size_t size() const { return i.size(); }
+  void resize(std::size_t n);
+};
+
+struct EngineParams {
+  double density = 2650.0;
+  double young = 1e8;
+  double stiffness_ratio = 0.25;
+  double tan_phi = std::tan(30.0 * 3.14159265358979323846 / 180.0);
+  double damping = 0.2;
+  double dt_fraction = 0.5;
+  double dt_fixed = 0.0;      // > 0 overrides the automatic step
+  double skin_factor = 0.2;   // skin = skin_factor * mean radius
+  double gap = 0.0;           // interaction range beyond contact (m), for capillary bridges
+};
+
+// Quantities summed over contacts / particles (deterministic reductions).
+struct Sums {
+  Mat3 sigma = Mat3::Zero();    // contact stress (Pa), compression positive
+  Mat3 sigma_n = Mat3::Zero();  // normal part
+  Mat3 sigma_t = Mat3::Zero();  // shear part
+  Vec3 stiff = Vec3::Zero();    // (1/V) sum kn l_k^2 n_k^2: affine stiffness per axis (Pa)
+  double sum_fc = 0.0;          // sum of contact force magnitudes
+  std::int64_t n_contacts = 0;
+};
+
+class Engine {
+ public:
+  Particles p;
+  Pairs pairs;
+  Mat3 H = Mat3::Identity();      // cell edge vectors as columns
+  Mat3 L = Mat3::Zero();          // velocity gradient
+  Mat3 Href = Mat3::Identity();   // cell at the last list build
+  EngineParams par;
+  DryLinearModel model;
+  double dt = 0.0;
+  double time = 0.0;
+  std::int64_t step = 0;
+  std::int64_t n_rebuilds = 0;
+  bool need_build = true;
+  Sums sums;                 // from the last force pass
+  double unbalanced = 0.0;   // mean |F_i| / mean |f_c| (YADE's unbalancedForce)
+  double max_disp = 0.0;     // max fluctuating displacement since the last build
+
+  void set_params(const EngineParams& ep);
+  void set_friction_deg(double deg);
+  double critical_dt() const;  // min(sqrt(m_min/kn_max), sqrt(m_min/(3.5 ks_max)))
+  void update_dt();
+  double volume() const { return std::abs(H.determinant()); }
+  double r_max() const;
+  double r_mean() const;
+  double skin() const { return par.skin_factor * r_mean(); }
+
+  Vec3 position(std::size_t k) const {
+    return H * Vec3(p.s[0][k], p.s[1][k], p.s[2][k]);
+  }
+  // Forces for the current configuration (rebuilds the list if needed); fills sums.
+  void compute_forces();
+  // Advances velocities, the cell (with L) and the positions by dt.
+  void integrate();
+  // compute_forces + integrate, with the velocity gradient unchanged.
+  void advance() { compute_forces(); integrate(); }
+
+  void build_list();
+  bool list_invalid() const;
+  // Request the stress / stiffness / unbalanced-force sums in the next force passes.
+  bool want_sums_ = true;
+  double rmax_cache_ = 0.0, skin_cache_ = 0.0;  // set at list build (part of the checkpoint)
+
+  // Measurements.
+  double kinetic_energy() const;  // translational (fluctuating) + rotational (J)
+  double porosity() const;
+  void coordination(double& z, double& z_mech, std::int64_t& n_contacts,
+                    std::int64_t& n_rattlers) const;
+
+ private:
+  template <class Model, bool Stress>
+  void force_kernel(const Model& model);
+  void gather();
+  std::vector<std::array<double, 16>> chunk_;  // per-chunk reduction scratch
+};
+
+// Fixed chunk count for reductions: independent of the thread count.
+inline constexpr int kChunks = 128;
+
+}  // namespace munsat::runtime

@@ -1,0 +1,99 @@
+#pragma once
+// Runs a scene's stages on the engine: controllers (servo / strain paths), measurements (CSV),
+// VTK frames, progress line, checkpoints (atomic) and resume.
+#include <cstdint>
+#include <fstream>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "runtime/engine.hpp"
+#include "runtime/scene.hpp"
+
+namespace munsat::runtime {
+
+struct RunOptions {
+  int threads = 0;                 // 0: scene's integrator.threads, then OpenMP default
+  std::int64_t stop_after = -1;    // stop (with a checkpoint) when the global step reaches this
+  bool quiet = false;              // no progress / summary on stdout
+  std::string checkpoint_override; // write checkpoints here instead of output.checkpoint
+};
+
+// One row of measurements (also the final summary).
+struct Measure {
+  std::int64_t step = 0;
+  double time = 0.0;
+  int stage = 0;
+  std::string stage_type;
+  Vec3 eps = Vec3::Zero();  // stage strains, compression positive (eps1, eps2, eps3)
+  double eps_norm = 0.0, eps_v = 0.0;
+  Mat3 sigma = Mat3::Zero(), sigma_n = Mat3::Zero(), sigma_t = Mat3::Zero();
+  double p = 0.0, q = 0.0, p_n = 0.0, q_n = 0.0, p_t = 0.0, q_t = 0.0;
+  double porosity = 0.0, volume = 0.0, z = 0.0, z_mech = 0.0;
+  std::int64_t n_contacts = 0, n_rattlers = 0;
+  double unbalanced = 0.0, kinetic = 0.0, dt = 0.0;
+};
+
+// p, q of Eqs. 8-9 with axis 1 = x: S1 = s11, S3 = (s22 + s33)/2.
+inline void p_q(const Mat3& s, double& p, double& q) {
+  const double s1 = s(0, 0), s3 = 0.5 * (s(1, 1) + s(2, 2));
+  p = (s1 + 2.0 * s3) / 3.0;
+  q = s1 - s3;
+}
+
+struct StageState {
+  std::int32_t index = 0;
+  bool started = false;
+  std::int64_t stage_step = 0;
+  Vec3 eps = Vec3::Zero();
+  double target_p = 0.0;     // servo target (compact / stabilize)
+  double lateral = 0.0;      // triaxial lateral stress
+  double last_p_target = 0.0;
+  bool finished_all = false;
+};
+
+class Runner {
+ public:
+  Runner(Scene scene, RunOptions opt);
+  // Restores a checkpoint; overrides (if any) are applied to the stored scene text.
+  static std::unique_ptr<Runner> from_checkpoint(const std::string& path, const std::vector<std::string>& overrides,
+                                                 RunOptions opt);
+  // Runs until every stage is done (returns 0) or stop_after is reached (returns 1).
+  int run();
+
+  Engine eng;
+  Scene sc;
+  RunOptions opt;
+  StageState st;
+  std::mt19937_64 rng;
+  std::int64_t vtk_frame = 0;
+  std::vector<double> frame_times;
+
+  Measure measure();
+  void write_checkpoint(const std::string& path) const;
+  std::string checkpoint_path() const;
+  void write_vtk();
+  const std::vector<Measure>& stage_ends() const { return stage_ends_; }
+
+ private:
+  void init_particles();
+  void generate(const StageSpec& s);
+  void start_stage();
+  bool stage_done(const StageSpec& s);
+  void control(const StageSpec& s);
+  void servo_axis(int k, double target, const StageSpec& s);
+  void write_row(const Measure& m);
+  void progress(const StageSpec& s, bool force);
+  void read_checkpoint(const std::string& path);
+  std::unique_ptr<std::ofstream> csv_;
+  bool csv_header_needed_ = true;
+  bool resumed_ = false;
+  double wall0_ = 0.0, last_progress_ = 0.0;
+  std::int64_t step_at_progress_ = 0;
+  std::vector<Measure> stage_ends_;
+};
+
+std::string path_join(const std::string& dir, const std::string& file);
+
+}  // namespace munsat::runtime

@@ -1,0 +1,78 @@
+#pragma once
+// Scene description (TOML, SI units). Every key, its default and its allowed range are listed in
+// runtime/README.md; parse_scene() rejects unknown keys, wrong types and out-of-range values with
+// an InputError naming the key (e.g. "stage.2.R"), the value and what is allowed.
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace munsat::runtime {
+
+struct StageSpec {
+  std::string type;  // generate | compact | stabilize | strain_path | triaxial
+  std::int64_t max_steps = 10'000'000;
+  // generate
+  double porosity = 0.75;
+  std::int64_t seed = 1;
+  // compact / stabilize / triaxial (servo)
+  double p = 20e3;                                              // target mean stress (Pa)
+  double friction_deg = std::numeric_limits<double>::quiet_NaN();  // NaN: material's
+  double unbalanced_tol = 0.01;
+  double stress_tol = 0.01;
+  double max_rate = 100.0;  // max |strain rate| of the servo (1/s)
+  double gain = 0.05;       // fraction of the stress error corrected per step
+  // strain_path / triaxial
+  double R = 1.0;
+  double rate = 10.0;       // d eps1/dt (1/s), compression positive
+  double target = 0.05;     // strain_path: ||eps|| (Eq. 7) at which the stage ends
+  double lateral_stress = std::numeric_limits<double>::quiet_NaN();  // triaxial (Pa); NaN: current
+  double target_eps1 = 0.1;  // triaxial: eps1 at which the stage ends
+  bool p_given = false;
+};
+
+struct Scene {
+  // [material]
+  double density = 2650.0;
+  double young = 1e8;
+  double stiffness_ratio = 0.25;
+  double friction_deg = 30.0;
+  // [particles]
+  std::int64_t count = 1000;
+  double radius_min = 11.875e-6;
+  double radius_max = 13.125e-6;
+  std::vector<std::array<double, 4>> positions;  // explicit [x, y, z, r]
+  bool allow_overlap = false;
+  // [cell]
+  std::array<double, 3> cell_size{0.0, 0.0, 0.0};
+  // [integrator]
+  double damping = 0.2;
+  double dt_fraction = 0.5;
+  double dt = 0.0;
+  double skin_factor = 0.2;
+  double interaction_gap = 0.0;
+  std::int64_t threads = 0;
+  // [output]
+  std::string out_dir = ".";
+  std::string csv = "timeseries.csv";
+  std::int64_t every = 1000;
+  std::int64_t vtk_every = 0;
+  std::string checkpoint = "checkpoint.bin";
+  std::int64_t checkpoint_every = 0;
+  double progress_interval = 1.0;
+  // [[stage]]
+  std::vector<StageSpec> stages;
+  // the TOML text after overrides (stored in checkpoints)
+  std::string text;
+};
+
+// The embedded default scene (a small dense packing sheared along R = 1).
+const std::string& default_scene_text();
+
+// Parses TOML text, applies --set overrides ("a.b.c=value", stage index 0-based), validates.
+Scene parse_scene(const std::string& text, const std::string& source,
+                  const std::vector<std::string>& overrides);
+Scene load_scene_file(const std::string& path, const std::vector<std::string>& overrides);
+
+}  // namespace munsat::runtime

@@ -1,6 +1,28 @@
 #pragma once
 // One axisymmetric liquid bridge between two spheres from the Laplace-Young equation,
-// integrated with CVODES along the meridian (bridge-math.md). Dimensionless throughout.
+// integrated with CVODES along the meridian (bridge-math.md). Dimensionless throughout
+// (scaling.hpp: lengths / R2, u* = u_c R2/gamma, F* = F/(2 pi gamma R2), ...).
+//
+// Method: the tangent angle psi is the independent variable on [psi0, psi1],
+//   psi0 = delta1 + theta - 90 deg (smaller sphere), psi1 = 90 deg - delta2 - theta (larger one),
+// with delta2 from the first integral F* = rho cos psi + u*/2 rho^2 (bracketed root, machine
+// precision). States z, rho; CVODES quadratures for the volume, the area and mu_Saw, plus two
+// F-derivatives that give d(gap)/d(delta1) and d(V*)/d(delta1) exactly (used at the fold).
+//
+// Admissible filling angles (decision, see BridgeSolver::max_delta1): delta1 may exceed
+// 90 deg - theta. The meridian stays a graph over the axis as long as psi stays in (-90, 90) deg;
+// since psi rises monotonically (d psi/ds = cos psi/rho + u* > 0) this holds while
+//   psi0 < 90 deg - margin   and   psi1 - psi0 > margin    (margin = kGraphMarginRad),
+// and delta2 always stays in the monotone range [0, 90 deg - theta/2] for r >= 1. Beyond
+// delta1 + theta = 90 deg the meridian leaves the smaller sphere with psi0 >= 0 (the liquid wets
+// more than the near hemisphere of the smaller sphere); the meniscus still lies outside both
+// solids because psi >= psi0 exceeds the solid's tangent angle everywhere ahead.
+//
+// Thread safety: a BridgeSolver owns CVODES memory that every solve reuses (CVodeReInit), so the
+// const solve methods mutate internal scratch state: use one BridgeSolver per thread (or per
+// curve); never call one object from two threads at once. Objects are movable, not copyable.
+#include <memory>
+
 #include "common/bridge_properties.hpp"
 
 namespace munsat::tablegen {
@@ -12,29 +34,64 @@ struct BridgeParameters {
   double ustar = 0.0;      // >= 0
 };
 
-// A single accuracy knob: CVODES relative tolerance (absolute ones derive from it) and the
-// root-finding tolerances of the family.
+// A single accuracy knob: the CVODES relative tolerance (absolute tolerances derive from it and
+// from the magnitudes of each integral) and the stopping tolerances of the family's root finders.
+// The default reaches relative 1e-8 or better in every output across r in [1, 10], theta in
+// [0, 60] deg, u* in [0.5, 5000] (tests/test_bridge_solver.cpp against tests/reference_meridian.hpp).
 struct SolverAccuracy {
   double rel_tol = 1e-10;
 };
 
-// Throws munsat::InputError for parameters outside their ranges.
+// Throws munsat::InputError for parameters outside their ranges (r >= 1, 0 <= theta < 90, u* >= 0,
+// all finite).
 void validate(const BridgeParameters& p);
+
+// Smallest admissible separation of psi0 from 90 deg and from psi1 (rad).
+inline constexpr double kGraphMarginRad = 1e-3;
+
+// One solve with its diagnostics and exact derivatives along the family (per radian of delta1).
+struct BridgeSolution {
+  BridgeProperties properties;  // rupture_gap left 0 (a family property)
+  double delta1_rad = 0.0, delta2_rad = 0.0;
+  double axial_length = 0.0;        // L, z-extent of the meridian
+  double nn_axial = 0.0;            // int 2 pi rho sin^2 psi ds (YADE nn33)
+  double nn_transverse = 0.0;       // int pi rho cos^2 psi ds   (YADE nn11)
+  double dgap_ddelta1 = 0.0;        // d d*/d delta1
+  double dvolume_ddelta1 = 0.0;     // d V*/d delta1
+  double dforce_ddelta1 = 0.0;      // d F*/d delta1
+  double ddelta2_ddelta1 = 0.0;     // d delta2/d delta1
+  double first_integral_drift = 0.0;  // |F*(end of the integrated meridian) - F*| / F*
+  long steps = 0;                     // CVODES steps
+};
 
 class BridgeSolver {
  public:
   explicit BridgeSolver(BridgeParameters p, SolverAccuracy acc = {});
+  ~BridgeSolver();
+  BridgeSolver(BridgeSolver&&) noexcept;
+  BridgeSolver& operator=(BridgeSolver&&) noexcept;
+
   // The bridge whose contact line on the smaller sphere sits at filling angle delta1 (rad).
-  // rupture_gap is left 0 (a family property). Throws on an inadmissible delta1.
+  // rupture_gap is left 0 (a family property). Throws munsat::InputError on an inadmissible
+  // delta1 (outside (0, max_delta1()]), std::runtime_error if CVODES fails.
   BridgeProperties solve_delta1(double delta1_rad) const;
-  // Largest admissible delta1 (rad) for this (r, theta, u*).
-  double max_delta1() const;
+  BridgeSolution solve(double delta1_rad) const;
+  // Largest admissible delta1 (rad) for this (r, theta, u*) (see the header comment).
+  double max_delta1() const { return max_delta1_; }
+  // delta2 (rad) on the larger sphere for a given F* (machine precision, bracketed).
+  double delta2_from_force(double force) const;
   const BridgeParameters& parameters() const { return p_; }
   const SolverAccuracy& accuracy() const { return acc_; }
+  // Number of meridian integrations done by this object (a cost diagnostic).
+  long solve_count() const { return solve_count_; }
 
  private:
   BridgeParameters p_;
   SolverAccuracy acc_;
+  double max_delta1_ = 0.0;
+  mutable long solve_count_ = 0;
+  struct Workspace;
+  std::unique_ptr<Workspace> work_;  // CVODES memory, reused by every solve
 };
 
 }  // namespace munsat::tablegen

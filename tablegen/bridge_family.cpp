@@ -1,0 +1,162 @@
+// The family of bridges at fixed (r, theta, u*): fold, stable branch, bridge at a given gap
+// (bridge-math.md: "Family, rupture, stable branch"). Method notes in bridge_family.hpp.
+#include "tablegen/bridge_family.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <tuple>
+
+#include "tablegen/meridian_root_finding.hpp"
+
+namespace munsat::tablegen {
+namespace {
+
+constexpr int kFoldScan = 10;    // delta1_k = max_delta1 (k/kFoldScan)^2, k = 1..kFoldScan
+constexpr int kBranchScan = 8;   // samples of the stable branch
+constexpr double kFoldDelta1Tol = 1e-13;  // relative, in delta1
+
+}  // namespace
+
+// delta1 where the cubic Hermite model of d*(delta1) between two samples (values and exact
+// slopes) equals the target gap: bisection on the model, which falls between the samples.
+double BridgeFamily::hermite_root(const BranchSample& a, const BranchSample& b, double gap) {
+  const double h = b.delta1 - a.delta1;
+  auto model = [&](double t) {  // t in [0, 1]
+    const double t2 = t * t, t3 = t2 * t;
+    return (2 * t3 - 3 * t2 + 1) * a.gap + (t3 - 2 * t2 + t) * h * a.slope + (-2 * t3 + 3 * t2) * b.gap +
+           (t3 - t2) * h * b.slope;
+  };
+  double lo = 0.0, hi = 1.0;
+  for (int it = 0; it < 60; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (model(mid) > gap ? lo : hi) = mid;
+  }
+  return a.delta1 + 0.5 * (lo + hi) * h;
+}
+
+BridgeSolution BridgeFamily::solve(double delta1) const {
+  BridgeSolution s = solver_.solve(delta1);
+  s.properties.rupture_gap = rupture_gap_;
+  return s;
+}
+
+BridgeFamily::BridgeFamily(BridgeParameters p, SolverAccuracy acc) : solver_(p, acc) {
+  const double d1_max = solver_.max_delta1();
+  auto slope = [&](double d1) { return solver_.solve(d1).dgap_ddelta1; };
+
+  // 1. Bracket the fold d*'(delta1) = 0 (d* rises, then falls) and locate it.
+  double lo = 0.0, hi = 0.0, slope_lo = 0.0, slope_hi = 0.0;
+  bool bracketed = false;
+  {
+    double previous = 0.0, previous_slope = 0.0;
+    for (int k = 1; k <= kFoldScan; ++k) {
+      const double d1 = d1_max * (double(k) / kFoldScan) * (double(k) / kFoldScan);
+      const double s = slope(d1);
+      if (s <= 0.0) {
+        if (k == 1) {  // the fold lies below the first sample: step down until d* rises
+          double below = d1, below_slope = s;
+          for (int j = 0; j < 40 && below_slope <= 0.0; ++j) {
+            hi = below;
+            slope_hi = below_slope;
+            below *= 0.25;
+            below_slope = slope(below);
+          }
+          if (below_slope <= 0.0) throw std::runtime_error("BridgeFamily: no rising part of d*(delta1) found");
+          lo = below;
+          slope_lo = below_slope;
+        } else {
+          lo = previous;
+          slope_lo = previous_slope;
+          hi = d1;
+          slope_hi = s;
+        }
+        bracketed = true;
+        break;
+      }
+      previous = d1;
+      previous_slope = s;
+    }
+  }
+  rupture_delta1_ = bracketed ? roots::brent(slope, lo, hi, slope_lo, slope_hi, kFoldDelta1Tol * hi)
+                              : d1_max;  // d* still rising at the largest admissible delta1 (not met in practice)
+  const BridgeSolution fold = solver_.solve(rupture_delta1_);
+  rupture_gap_ = fold.properties.gap;
+
+  // 2. Sample the stable branch up to contact, a local minimum of d*, or max_delta1.
+  branch_ = {{rupture_delta1_, rupture_gap_, 0.0}};
+  min_gap_ = rupture_gap_;
+  min_gap_delta1_ = rupture_delta1_;
+  reaches_contact_ = rupture_gap_ <= 0.0;
+  if (reaches_contact_) {
+    min_gap_ = 0.0;
+    return;
+  }
+  const double f_tol = 1e-3 * acc.rel_tol * rupture_gap_;
+  for (int j = 1; j <= kBranchScan; ++j) {
+    const double d1 = rupture_delta1_ + (d1_max - rupture_delta1_) * double(j) / kBranchScan;
+    const BridgeSolution s = solver_.solve(d1);
+    const BranchSample previous = branch_.back();
+    if (s.properties.gap <= 0.0) {  // contact between the last two samples: d* = 0 there
+      auto eval = [&](double x) {
+        const BridgeSolution b = solver_.solve(x);
+        return std::make_tuple(b.properties.gap, b.dgap_ddelta1, x);
+      };
+      const double guess = previous.delta1 + (d1 - previous.delta1) * previous.gap / (previous.gap - s.properties.gap);
+      const auto [gap, gap_slope, contact] =
+          roots::newton_in_falling_bracket(eval, previous.delta1, d1, guess, 4e-16 * d1, f_tol);
+      branch_.push_back({contact, gap, gap_slope});
+      min_gap_ = 0.0;
+      min_gap_delta1_ = contact;
+      reaches_contact_ = true;
+      return;
+    }
+    if (s.dgap_ddelta1 >= 0.0) {  // d* turns back up: the branch ends at the local minimum
+      const double end = roots::brent(slope, previous.delta1, d1, previous.slope, s.dgap_ddelta1, kFoldDelta1Tol * d1);
+      const double end_gap = solver_.solve(end).properties.gap;
+      branch_.push_back({end, end_gap, 0.0});
+      min_gap_ = end_gap;
+      min_gap_delta1_ = end;
+      return;
+    }
+    branch_.push_back({d1, s.properties.gap, s.dgap_ddelta1});
+  }
+  min_gap_ = branch_.back().gap;
+  min_gap_delta1_ = branch_.back().delta1;
+}
+
+BridgeProperties BridgeFamily::rupture_bridge() const { return solve(rupture_delta1_).properties; }
+
+std::optional<BridgeProperties> BridgeFamily::stable_at_gap(double gap) const {
+  auto s = stable_solution_at_gap(gap);
+  if (!s) return std::nullopt;
+  return s->properties;
+}
+
+std::optional<BridgeSolution> BridgeFamily::stable_solution_at_gap(double gap) const {
+  if (!std::isfinite(gap) || gap < 0.0) return std::nullopt;
+  const double slack = 1e-12 * rupture_gap_;  // rounding of a gap computed from rupture_gap()
+  if (gap > rupture_gap_ + slack) return std::nullopt;
+  if (gap >= rupture_gap_) return solve(rupture_delta1_);
+  if (gap < min_gap_ - slack) return std::nullopt;
+  if (gap <= min_gap_) return solve(min_gap_delta1_);
+
+  // Sample interval j with branch_[j].gap >= gap > branch_[j+1].gap (gaps fall along the branch).
+  std::size_t j = 0;
+  while (j + 2 < branch_.size() && branch_[j + 1].gap >= gap) ++j;
+  const BranchSample& a = branch_[j];
+  const BranchSample& b = branch_[j + 1];
+  const double guess = hermite_root(a, b, gap);
+  const double f_tol = 1e-3 * solver_.accuracy().rel_tol * rupture_gap_;
+  auto eval = [&](double x) {
+    BridgeSolution s = solve(x);
+    const double residual = s.properties.gap - gap;
+    const double derivative = s.dgap_ddelta1;
+    return std::make_tuple(residual, derivative, std::move(s));
+  };
+  auto result = roots::newton_in_falling_bracket(eval, a.delta1, b.delta1, guess, 4e-16 * b.delta1, f_tol);
+  return std::get<2>(std::move(result));
+}
+
+}  // namespace munsat::tablegen

@@ -1,0 +1,228 @@
+// The exact single-bridge solver: geometry and bookkeeping around the CVODES meridian
+// (bridge-math.md: "The meridian", "Quantities of one bridge", "The four microstructure tensors").
+#include "tablegen/bridge_solver.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "common/input_error.hpp"
+#include "tablegen/meridian_integrator.hpp"
+#include "tablegen/meridian_root_finding.hpp"
+
+namespace munsat::tablegen {
+namespace {
+
+constexpr double pi = std::numbers::pi;
+constexpr double kDegree = pi / 180.0;
+
+// 1 - cos(d) without cancellation for small d.
+double one_minus_cos(double d) {
+  const double s = std::sin(0.5 * d);
+  return 2.0 * s * s;
+}
+
+// Volume of a spherical cap of radius R and half-angle d: (pi/3) R^3 (1 - cos d)^2 (2 + cos d).
+double cap_volume(double radius, double d) {
+  const double om = one_minus_cos(d);
+  return pi / 3.0 * radius * radius * radius * om * om * (2.0 + std::cos(d));
+}
+
+// First integral on a sphere of radius R at filling angle d (rho = R sin d, psi = 90 - d - theta
+// on the larger sphere, psi = d + theta - 90 on the smaller: rho cos psi = R sin d sin(d + theta)).
+double force_on_sphere(double radius, double d, double theta, double ustar) {
+  const double rho = radius * std::sin(d);
+  return rho * std::sin(d + theta) + 0.5 * ustar * rho * rho;
+}
+
+std::string number(double v) { return fmt::format("{}", v); }
+
+}  // namespace
+
+void validate(const BridgeParameters& p) {
+  if (!(std::isfinite(p.r) && p.r >= 1.0))
+    throw InputError("r", number(p.r), "allowed r >= 1 (R2/R1, larger over smaller radius), finite");
+  if (!(std::isfinite(p.theta_deg) && p.theta_deg >= 0.0 && p.theta_deg < 90.0))
+    throw InputError("theta", number(p.theta_deg), "allowed 0 <= theta < 90 (contact angle, degrees)");
+  if (!(std::isfinite(p.ustar) && p.ustar >= 0.0))
+    throw InputError("ustar", number(p.ustar), "allowed ustar >= 0 (u_c R2 / gamma), finite");
+}
+
+struct BridgeSolver::Workspace {
+  MeridianIntegrator integrator;
+};
+
+BridgeSolver::BridgeSolver(BridgeParameters p, SolverAccuracy acc)
+    : p_(p), acc_(acc), work_(std::make_unique<Workspace>()) {
+  validate(p_);
+  if (!(acc_.rel_tol >= 1e-14 && acc_.rel_tol <= 1e-2))
+    throw InputError("rel-tol", number(acc_.rel_tol), "allowed 1e-14 <= rel-tol <= 1e-2");
+  // Largest admissible delta1: the first delta1 at which psi0 comes within the margin of 90 deg or
+  // of psi1 (header comment). Coarse scan, then bisection to machine precision.
+  const double theta = p_.theta_deg * kDegree;
+  auto room = [&](double d1) {
+    const double psi0 = d1 + theta - 0.5 * pi;
+    const double d2 = delta2_from_force(force_on_sphere(1.0 / p_.r, d1, theta, p_.ustar));
+    const double psi1 = 0.5 * pi - d2 - theta;
+    return std::min(0.5 * pi - kGraphMarginRad - psi0, psi1 - psi0 - kGraphMarginRad);
+  };
+  const double upper = pi - theta;
+  constexpr int kScan = 128;
+  double lo = 0.0, hi = upper;
+  for (int k = 1; k <= kScan; ++k) {
+    const double d1 = upper * k / kScan;
+    if (room(d1) <= 0.0) {
+      hi = d1;
+      break;
+    }
+    lo = d1;
+  }
+  for (int it = 0; it < 80 && hi - lo > 4e-16 * hi; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (room(mid) > 0.0 ? lo : hi) = mid;
+  }
+  max_delta1_ = lo;
+}
+
+BridgeSolver::~BridgeSolver() = default;
+BridgeSolver::BridgeSolver(BridgeSolver&&) noexcept = default;
+BridgeSolver& BridgeSolver::operator=(BridgeSolver&&) noexcept = default;
+
+double BridgeSolver::delta2_from_force(double force) const {
+  // sin d2 sin(d2 + theta) + u*/2 sin^2 d2 = F*, increasing on [0, 90 deg - theta/2].
+  const double theta = p_.theta_deg * kDegree;
+  const double d2_top = 0.5 * pi - 0.5 * theta;
+  auto residual = [&](double d2) { return force_on_sphere(1.0, d2, theta, p_.ustar) - force; };
+  const double f_top = residual(d2_top);
+  if (f_top <= 0.0) return d2_top;  // only r = 1 at its largest delta1
+  if (force <= 0.0) return 0.0;
+  double d2 = roots::brent(residual, 0.0, d2_top, -force, f_top, 0.0);
+  // One Newton polish: d/d d2 of the left side is sin(2 d2 + theta) + u*/2 sin(2 d2) > 0 here.
+  const double slope = std::sin(2.0 * d2 + theta) + 0.5 * p_.ustar * std::sin(2.0 * d2);
+  if (slope > 0.0) {
+    const double polished = d2 - residual(d2) / slope;
+    if (polished > 0.0 && polished <= d2_top && std::fabs(residual(polished)) <= std::fabs(residual(d2)))
+      d2 = polished;
+  }
+  return d2;
+}
+
+BridgeProperties BridgeSolver::solve_delta1(double delta1_rad) const { return solve(delta1_rad).properties; }
+
+BridgeSolution BridgeSolver::solve(double delta1_rad) const {
+  if (!(delta1_rad > 0.0 && delta1_rad <= max_delta1_ * (1.0 + 1e-14))) {
+    throw InputError("delta1", number(delta1_rad / kDegree),
+                     fmt::format("allowed 0 < delta1 <= {} deg for r = {}, theta = {} deg, ustar = {} "
+                                 "(the meridian must stay a graph: psi in (-90, 90) deg, psi0 < psi1)",
+                                 max_delta1_ / kDegree, p_.r, p_.theta_deg, p_.ustar));
+  }
+  const double d1 = std::min(delta1_rad, max_delta1_);
+  const double r = p_.r, u = p_.ustar;
+  const double theta = p_.theta_deg * kDegree;
+  const double radius1 = 1.0 / r;  // smaller sphere (lengths / R2)
+
+  const double force = force_on_sphere(radius1, d1, theta, u);
+  const double d2 = delta2_from_force(force);
+  const double psi0 = d1 + theta - 0.5 * pi;
+  const double psi1 = 0.5 * pi - d2 - theta;
+  const double rho0 = radius1 * std::sin(d1);
+  const double rho1 = std::sin(d2);
+  const bool crosses_neck = psi0 < 0.0 && psi1 > 0.0;
+  const double neck = crosses_neck ? 2.0 * force / (1.0 + std::sqrt(1.0 + 2.0 * u * force))  // (sqrt(1+2u*F*)-1)/u*
+                                   : std::min(rho0, rho1);
+
+  // Absolute tolerances from the magnitudes of each integral (mean of the end integrands times the
+  // psi interval): all integrands are positive, so relative control takes over as they grow.
+  MeridianTolerances tol;
+  tol.rel_tol = acc_.rel_tol;
+  tol.rho_scale = neck;
+  {
+    double s0[2], s1[2], q0[6], q1[6];
+    MeridianIntegrator::state_rates(psi0, rho0, u, s0);
+    MeridianIntegrator::state_rates(psi1, rho1, u, s1);
+    MeridianIntegrator::quadrature_rates(psi0, rho0, u, q0);
+    MeridianIntegrator::quadrature_rates(psi1, rho1, u, q1);
+    const double span = 0.5 * (psi1 - psi0);
+    tol.integral_scale[0] = std::max((s0[0] + s1[0]) * span, 1e-300);
+    for (int k = 0; k < 6; ++k) tol.integral_scale[k + 1] = std::max((q0[k] + q1[k]) * span, 1e-300);
+  }
+  const MeridianIntegrals m = work_->integrator.integrate(psi0, psi1, rho0, u, tol);
+  ++solve_count_;
+
+  BridgeSolution out;
+  out.delta1_rad = d1;
+  out.delta2_rad = d2;
+  out.axial_length = m.axial_length;
+  out.steps = m.steps;
+  const double force_end = m.rho_end * std::cos(psi1) + 0.5 * u * m.rho_end * m.rho_end;
+  out.first_integral_drift = std::fabs(force_end - force) / force;
+
+  BridgeProperties& b = out.properties;
+  b.r = r;
+  b.theta_deg = p_.theta_deg;
+  b.ustar = u;
+  b.delta1_deg = d1 / kDegree;
+  b.delta2_deg = d2 / kDegree;
+  b.force = force;
+  const double om1 = one_minus_cos(d1), om2 = one_minus_cos(d2);
+  const double c1 = std::cos(d1), c2 = std::cos(d2);
+  b.gap = m.axial_length - radius1 * om1 - om2;
+  b.volume = m.volume_integral - cap_volume(radius1, d1) - cap_volume(1.0, d2);
+  b.area = m.area;
+  const double wetted_area = 2.0 * pi * (radius1 * radius1 * om1 + om2);  // S_sw
+  b.energy = b.area + u * b.volume - std::cos(theta) * wetted_area;
+  b.neck_radius = neck;
+
+  // Eq. 4 tensors, [axial, transverse] (bridge-math.md).
+  b.mu_Vw = {b.volume, b.volume};
+  auto add_cap = [&](double radius, double om, double c) {  // (pi R^3/3)[2(1-cos^3), (1-cos)^2(2+cos)]
+    const double k = pi / 3.0 * radius * radius * radius;
+    b.mu_Ssw.axial += k * 2.0 * om * (1.0 + c + c * c);
+    b.mu_Ssw.transverse += k * om * om * (2.0 + c);
+  };
+  add_cap(radius1, om1, c1);
+  add_cap(1.0, om2, c2);
+  auto add_line = [&](double radius, double d) {  // pi R^2 [sin 2d sin(d+theta), -sin^2 d cos(d+theta)]
+    const double k = pi * radius * radius;
+    const double s = std::sin(d);
+    b.mu_Gamma.axial += k * std::sin(2.0 * d) * std::sin(d + theta);
+    b.mu_Gamma.transverse -= k * s * s * std::cos(d + theta);
+  };
+  add_line(radius1, d1);
+  add_line(1.0, d2);
+  b.mu_Saw = {m.saw_axial, m.saw_transverse};  // [A - nn_ax, A - nn_tr]
+  out.nn_axial = m.area - m.saw_axial;
+  out.nn_transverse = m.area - m.saw_transverse;
+
+  // Identity (Eq. 4 = Eq. 5): u*(mu_Vw + mu_Ssw) + (mu_Saw + mu_Gamma) = [2 pi F* |l*|, 0].
+  const double lever = 2.0 * pi * force * (radius1 + 1.0 + b.gap);
+  const double ax = u * (b.mu_Vw.axial + b.mu_Ssw.axial) + b.mu_Saw.axial + b.mu_Gamma.axial - lever;
+  const double tr = u * (b.mu_Vw.transverse + b.mu_Ssw.transverse) + b.mu_Saw.transverse + b.mu_Gamma.transverse;
+  b.identity_residual = std::hypot(ax, tr) / lever;
+
+  // Exact derivatives along the family. F*(delta1) and delta2(F*) are explicit; the integrals
+  // depend on delta1 through their end points and through F* (rho(psi; F*) at fixed psi).
+  const double dforce = std::sin(2.0 * d1 + theta) * radius1 + 0.5 * u * std::sin(2.0 * d1) * radius1 * radius1;
+  const double slope2 = std::sin(2.0 * d2 + theta) + 0.5 * u * std::sin(2.0 * d2);
+  const double dd2 = slope2 > 0.0 ? dforce / slope2 : 0.0;
+  double s0[2], s1[2], q0[6], q1[6];
+  MeridianIntegrator::state_rates(psi0, rho0, u, s0);
+  MeridianIntegrator::state_rates(psi1, rho1, u, s1);
+  MeridianIntegrator::quadrature_rates(psi0, rho0, u, q0);
+  MeridianIntegrator::quadrature_rates(psi1, rho1, u, q1);
+  // d psi0/d delta1 = 1, d psi1/d delta1 = -d delta2/d delta1; d cap(R, d)/dd = pi R^3 sin^3 d.
+  const double dlength = -s1[0] * dd2 - s0[0] + dforce * m.dlength_dforce;
+  const double dvolume_integral = -q1[0] * dd2 - q0[0] + dforce * m.dvolume_dforce;
+  const double sin1 = std::sin(d1), sin2 = std::sin(d2);
+  out.dforce_ddelta1 = dforce;
+  out.ddelta2_ddelta1 = dd2;
+  out.dgap_ddelta1 = dlength - radius1 * sin1 - sin2 * dd2;
+  out.dvolume_ddelta1 = dvolume_integral - pi * radius1 * radius1 * radius1 * sin1 * sin1 * sin1 -
+                        pi * sin2 * sin2 * sin2 * dd2;
+  return out;
+}
+
+}  // namespace munsat::tablegen

@@ -1,0 +1,135 @@
+// munsat-tablegen generate | query (the table side of the CLI).
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "common/input_error.hpp"
+#include "common/interpolation.hpp"
+#include "common/table_lookup.hpp"
+#include "common/table_reader.hpp"
+#include "tablegen/bridge_family.hpp"
+#include "tablegen/cli.hpp"
+#include "tablegen/table_generator.hpp"
+#include "tablegen/table_spec.hpp"
+#include "tablegen/table_writer.hpp"
+
+namespace munsat::tablegen::cli {
+
+namespace {
+
+struct GenerateArgs {
+  std::string spec, out;
+  int threads = 0;
+  bool quiet = false;
+};
+
+struct QueryArgs {
+  std::string table, method = "cubic";
+  double r = 1.0, theta = 0.0, ustar = 1.0, gap = 0.0;
+};
+
+void run_generate(const GenerateArgs& a) {
+  const TableSpec spec = load_table_spec(a.spec);
+  if (a.threads < 0) throw InputError("--threads", std::to_string(a.threads), ">= 0 (0: all cores)");
+  check_output_writable(a.out);
+  GenerateOptions opt;
+  opt.threads = a.threads;
+  opt.progress = !a.quiet;
+  GenerateSummary sum;
+  const TableData t = generate_table(spec, opt, sum);
+  write_table(t, a.out);
+  std::printf("munsat-tablegen generate: %s -> %s\n", a.spec.c_str(), a.out.c_str());
+  std::printf("  material %s, gamma %.6g N/m; grid u* %zu x theta %zu x r %zu x gap %zu (%zu curves)\n",
+              spec.material.c_str(), spec.surface_tension, t.n_u(), t.n_t(), t.n_r(), t.n_gap(), t.n_curves());
+  std::printf("  bridges %zu (invalid points %zu), solves %zu, %.2f s on %d threads\n", sum.bridges,
+              sum.invalid_points, sum.solves, sum.seconds, sum.threads);
+  std::printf("  worst identity residual %.3e; curves ending above contact %zu; curves with problems %zu\n",
+              sum.worst_identity_residual, sum.curves_above_contact, sum.problem_curves);
+  for (const auto& p : sum.problems) std::printf("  problem: %s\n", p.c_str());
+  if (sum.problem_curves > sum.problems.size())
+    std::printf("  ... and %zu more curves with problems\n", sum.problem_curves - sum.problems.size());
+}
+
+double rel(double lookup, double direct) {
+  const double d = std::abs(direct);
+  return d > 0 ? std::abs(lookup - direct) / d : std::abs(lookup - direct);
+}
+
+nlohmann::json rel_errors(const nlohmann::json& l, const nlohmann::json& d) {
+  nlohmann::json e = nlohmann::json::object();
+  for (auto it = d.begin(); it != d.end(); ++it) {
+    if (!l.contains(it.key())) continue;
+    const auto& lv = l[it.key()];
+    if (it->is_number() && lv.is_number())
+      e[it.key()] = rel(lv.get<double>(), it->get<double>());
+    else if (it->is_array() && lv.is_array() && it->size() == lv.size()) {
+      nlohmann::json arr = nlohmann::json::array();
+      for (std::size_t i = 0; i < it->size(); ++i) arr.push_back(rel(lv[i].get<double>(), (*it)[i].get<double>()));
+      e[it.key()] = arr;
+    }
+  }
+  e.erase("identity_residual");  // a residual, not a quantity
+  return e;
+}
+
+void run_query(const QueryArgs& a) {
+  const interp::Method m = interp::parse_method(a.method);
+  if (!std::isfinite(a.gap)) throw InputError("--gap", fmt::format("{}", a.gap), "a finite number (gap / R2)");
+  TableFile file(a.table);
+  SliceRequest req;
+  req.theta_deg = a.theta;
+  req.ustar_min = req.ustar_max = a.ustar;
+  req.r_min = req.r_max = a.r;
+  req.method = m;
+  const auto slice = TableSlice::load(file, req);
+  const auto curve = slice->curve(a.r, a.ustar);
+  nlohmann::json out;
+  out["method"] = interp::method_name(m);
+  out["table"] = a.table;
+  const bool ruptured = curve->ruptured(a.gap);
+  out["ruptured"] = ruptured;
+  // The documented lookup conventions: overlap is evaluated at contact, below d_min at d_min.
+  if (!ruptured) out["lookup"] = curve->properties(a.gap);
+  else out["lookup"] = nullptr;
+  const double rel_tol = file.header().meta.rel_tol > 0 ? file.header().meta.rel_tol : 1e-10;
+  BridgeFamily fam(BridgeParameters{a.r, a.theta, a.ustar}, SolverAccuracy{rel_tol});
+  const double g = a.gap < 0 ? 0.0 : std::max(a.gap, fam.min_gap());
+  const auto direct = g < fam.rupture_gap() ? fam.stable_at_gap(g) : std::nullopt;
+  if (direct) {
+    out["direct"] = *direct;
+  } else {
+    out["direct"] = nullptr;
+    out["direct_rupture_gap"] = fam.rupture_gap();
+  }
+  if (direct && !ruptured) out["rel_error"] = rel_errors(out["lookup"], out["direct"]);
+  else out["rel_error"] = nullptr;
+  std::printf("%s\n", out.dump(2).c_str());
+}
+
+}  // namespace
+
+void add_table_commands(CLI::App& app) {
+  auto ga = std::make_shared<GenerateArgs>();
+  CLI::App* gen = app.add_subcommand("generate", "generate an HDF5 capillary table from a TOML spec (tables/README.md)");
+  gen->add_option("--spec", ga->spec, "TOML spec (e.g. tables/water_glass.toml)")->required();
+  gen->add_option("--out", ga->out, "output HDF5 file (written as OUT.tmp, renamed when complete)")->required();
+  gen->add_option("--threads", ga->threads, "OpenMP threads (0: all cores)");
+  gen->add_flag("--quiet", ga->quiet, "no progress bar");
+  gen->callback([ga] { run_generate(*ga); });
+
+  auto qa = std::make_shared<QueryArgs>();
+  CLI::App* q = app.add_subcommand("query", "look a bridge up in a table and compare with the direct solve (JSON)");
+  q->add_option("--table", qa->table, "HDF5 table written by generate")->required();
+  q->add_option("--r", qa->r, "radius ratio R2/R1 >= 1")->required();
+  q->add_option("--theta", qa->theta, "contact angle (deg)")->required();
+  q->add_option("--ustar", qa->ustar, "u* = u_c R2/gamma")->required();
+  q->add_option("--gap", qa->gap, "gap / R2 (< 0: overlap, evaluated at contact)")->required();
+  q->add_option("--method", qa->method, "interpolation: linear | cubic")->default_val("cubic");
+  q->callback([qa] { run_query(*qa); });
+}
+
+}  // namespace munsat::tablegen::cli

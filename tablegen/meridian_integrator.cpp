@@ -1,0 +1,176 @@
+// CVODES set-up follows the SUNDIALS 6 cvodes examples: SUNContext, serial N_Vectors, Adams with a
+// fixed-point nonlinear solver, error-controlled quadratures; every return flag is checked.
+#include "tablegen/meridian_integrator.hpp"
+
+#include <cvodes/cvodes.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+namespace munsat::tablegen {
+namespace {
+
+constexpr int kStates = 2;       // z, rho
+constexpr int kQuadratures = 6;  // volume, area, saw_axial, saw_transverse, dL/dF, dV/dF
+// Absolute tolerance = rel_tol * kAbsFraction * (typical magnitude): every integrand is positive,
+// so relative control carries the error budget once an integral has grown.
+constexpr double kAbsFraction = 1e-3;
+constexpr long kMaxSteps = 200000;
+constexpr double pi = std::numbers::pi;
+
+void check_flag(int flag, const char* function, const std::string& last_message) {
+  if (flag < 0) {
+    throw std::runtime_error(std::string("CVODES ") + function + " failed with flag " + std::to_string(flag) +
+                             (last_message.empty() ? "" : ": " + last_message));
+  }
+}
+
+template <class T>
+T* check_pointer(T* p, const char* function) {
+  if (p == nullptr) throw std::runtime_error(std::string("SUNDIALS ") + function + " returned NULL");
+  return p;
+}
+
+}  // namespace
+
+void MeridianIntegrator::state_rates(double psi, double rho, double ustar, double rates[2]) {
+  const double c = std::cos(psi);
+  const double ds_dpsi = rho / (c + ustar * rho);
+  rates[0] = c * ds_dpsi;              // dz/dpsi
+  rates[1] = std::sin(psi) * ds_dpsi;  // drho/dpsi
+}
+
+void MeridianIntegrator::quadrature_rates(double psi, double rho, double ustar, double rates[6]) {
+  const double c = std::cos(psi);
+  const double s = std::sin(psi);
+  const double denom = c + ustar * rho;
+  const double ds_dpsi = rho / denom;
+  rates[0] = pi * rho * rho * c * ds_dpsi;        // pi rho^2 dz
+  rates[1] = 2.0 * pi * rho * ds_dpsi;            // 2 pi rho ds
+  rates[2] = 2.0 * pi * rho * c * c * ds_dpsi;    // 2 pi rho cos^2 psi ds
+  rates[3] = pi * rho * (1.0 + s * s) * ds_dpsi;  // pi rho (1 + sin^2 psi) ds
+  // At fixed psi the first integral F* = rho cos psi + u*/2 rho^2 gives d rho/dF = 1/denom, so
+  // d/dF (c rho/denom) = c^2/denom^3 and d/dF (pi c rho^3/denom) = pi c rho^2 (3c + 2u* rho)/denom^3.
+  const double inv3 = 1.0 / (denom * denom * denom);
+  rates[4] = c * c * inv3;
+  rates[5] = pi * c * rho * rho * (3.0 * c + 2.0 * ustar * rho) * inv3;
+}
+
+struct MeridianIntegrator::Impl {
+  SUNContext context = nullptr;
+  void* cvode = nullptr;
+  N_Vector y = nullptr, abs_tol = nullptr, quad = nullptr, quad_abs_tol = nullptr;
+  SUNNonlinearSolver nonlinear_solver = nullptr;
+  double ustar = 0.0;
+  std::string last_message;
+
+  static int rhs(double psi, N_Vector y, N_Vector ydot, void* user_data) {
+    const auto* self = static_cast<const Impl*>(user_data);
+    const double rho = NV_Ith_S(y, 1);
+    if (!(rho > 0.0)) return 1;  // recoverable: CVODES retries with a smaller step
+    MeridianIntegrator::state_rates(psi, rho, self->ustar, N_VGetArrayPointer(ydot));
+    return 0;
+  }
+  static int quad_rhs(double psi, N_Vector y, N_Vector qdot, void* user_data) {
+    const auto* self = static_cast<const Impl*>(user_data);
+    const double rho = NV_Ith_S(y, 1);
+    if (!(rho > 0.0)) return 1;
+    MeridianIntegrator::quadrature_rates(psi, rho, self->ustar, N_VGetArrayPointer(qdot));
+    return 0;
+  }
+  static void error_handler(int, const char* module, const char* function, char* msg, void* data) {
+    static_cast<Impl*>(data)->last_message = std::string(module) + "." + function + ": " + msg;
+  }
+
+  Impl() {
+    check_flag(SUNContext_Create(nullptr, &context), "SUNContext_Create", "");
+    y = check_pointer(N_VNew_Serial(kStates, context), "N_VNew_Serial");
+    abs_tol = check_pointer(N_VNew_Serial(kStates, context), "N_VNew_Serial");
+    quad = check_pointer(N_VNew_Serial(kQuadratures, context), "N_VNew_Serial");
+    quad_abs_tol = check_pointer(N_VNew_Serial(kQuadratures, context), "N_VNew_Serial");
+    N_VConst(1.0, y);
+    N_VConst(1e-12, abs_tol);
+    N_VConst(0.0, quad);
+    N_VConst(1e-12, quad_abs_tol);
+    cvode = check_pointer(CVodeCreate(CV_ADAMS, context), "CVodeCreate");
+    check_flag(CVodeSetErrHandlerFn(cvode, &Impl::error_handler, this), "CVodeSetErrHandlerFn", "");
+    check_flag(CVodeInit(cvode, &Impl::rhs, 0.0, y), "CVodeInit", last_message);
+    check_flag(CVodeSetUserData(cvode, this), "CVodeSetUserData", last_message);
+    check_flag(CVodeSVtolerances(cvode, 1e-10, abs_tol), "CVodeSVtolerances", last_message);
+    check_flag(CVodeSetMaxNumSteps(cvode, kMaxSteps), "CVodeSetMaxNumSteps", last_message);
+    nonlinear_solver = check_pointer(SUNNonlinSol_FixedPoint(y, 0, context), "SUNNonlinSol_FixedPoint");
+    check_flag(CVodeSetNonlinearSolver(cvode, nonlinear_solver), "CVodeSetNonlinearSolver", last_message);
+    check_flag(CVodeQuadInit(cvode, &Impl::quad_rhs, quad), "CVodeQuadInit", last_message);
+    check_flag(CVodeQuadSVtolerances(cvode, 1e-10, quad_abs_tol), "CVodeQuadSVtolerances", last_message);
+    check_flag(CVodeSetQuadErrCon(cvode, SUNTRUE), "CVodeSetQuadErrCon", last_message);
+  }
+  ~Impl() {
+    if (cvode != nullptr) CVodeFree(&cvode);
+    if (nonlinear_solver != nullptr) SUNNonlinSolFree(nonlinear_solver);
+    for (N_Vector v : {y, abs_tol, quad, quad_abs_tol})
+      if (v != nullptr) N_VDestroy(v);
+    if (context != nullptr) SUNContext_Free(&context);
+  }
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
+};
+
+MeridianIntegrator::MeridianIntegrator() : impl_(std::make_unique<Impl>()) {}
+MeridianIntegrator::~MeridianIntegrator() = default;
+MeridianIntegrator::MeridianIntegrator(MeridianIntegrator&&) noexcept = default;
+MeridianIntegrator& MeridianIntegrator::operator=(MeridianIntegrator&&) noexcept = default;
+
+MeridianIntegrals MeridianIntegrator::integrate(double psi0_rad, double psi1_rad, double rho0, double ustar,
+                                                const MeridianTolerances& tol) {
+  if (!(psi1_rad > psi0_rad) || !(rho0 > 0.0) || !(ustar >= 0.0)) {
+    throw std::invalid_argument("MeridianIntegrator::integrate: needs psi1 > psi0, rho0 > 0, u* >= 0");
+  }
+  Impl& m = *impl_;
+  m.ustar = ustar;
+  m.last_message.clear();
+  double* y = N_VGetArrayPointer(m.y);
+  double* atol = N_VGetArrayPointer(m.abs_tol);
+  double* qatol = N_VGetArrayPointer(m.quad_abs_tol);
+  y[0] = 0.0;
+  y[1] = rho0;
+  atol[0] = tol.rel_tol * kAbsFraction * tol.integral_scale[0];
+  atol[1] = tol.rel_tol * kAbsFraction * tol.rho_scale;
+  for (int k = 0; k < kQuadratures; ++k) qatol[k] = tol.rel_tol * kAbsFraction * tol.integral_scale[k + 1];
+  N_VConst(0.0, m.quad);
+
+  check_flag(CVodeReInit(m.cvode, psi0_rad, m.y), "CVodeReInit", m.last_message);
+  check_flag(CVodeSVtolerances(m.cvode, tol.rel_tol, m.abs_tol), "CVodeSVtolerances", m.last_message);
+  check_flag(CVodeQuadReInit(m.cvode, m.quad), "CVodeQuadReInit", m.last_message);
+  check_flag(CVodeQuadSVtolerances(m.cvode, tol.rel_tol, m.quad_abs_tol), "CVodeQuadSVtolerances", m.last_message);
+  check_flag(CVodeSetStopTime(m.cvode, psi1_rad), "CVodeSetStopTime", m.last_message);
+  // CVODES estimates h0 from y0 and the weights; with z = 0 and all quadratures 0 at the start that
+  // estimate is ~1e-12 and the order ramp-up costs dozens of steps. An order-1 step of size h
+  // commits an error ~ h^2 |y''|/2, so h0 = sqrt(rel_tol) * span is a safe start (error test retries).
+  check_flag(CVodeSetInitStep(m.cvode, std::sqrt(tol.rel_tol) * (psi1_rad - psi0_rad)), "CVodeSetInitStep", m.last_message);
+
+  double psi_reached = psi0_rad;
+  check_flag(CVode(m.cvode, psi1_rad, m.y, &psi_reached, CV_NORMAL), "CVode", m.last_message);
+  check_flag(CVodeGetQuad(m.cvode, &psi_reached, m.quad), "CVodeGetQuad", m.last_message);
+  long steps = 0;
+  check_flag(CVodeGetNumSteps(m.cvode, &steps), "CVodeGetNumSteps", m.last_message);
+
+  const double* q = N_VGetArrayPointer(m.quad);
+  MeridianIntegrals out;
+  out.axial_length = y[0];
+  out.rho_end = y[1];
+  out.volume_integral = q[0];
+  out.area = q[1];
+  out.saw_axial = q[2];
+  out.saw_transverse = q[3];
+  out.dlength_dforce = q[4];
+  out.dvolume_dforce = q[5];
+  out.steps = steps;
+  return out;
+}
+
+}  // namespace munsat::tablegen

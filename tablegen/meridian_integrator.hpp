@@ -1,0 +1,61 @@
+#pragma once
+// CVODES integration of one Laplace-Young meridian with the tangent angle psi as the
+// independent variable (bridge-math.md, "The meridian"):
+//     ds/dpsi = rho / (cos psi + u* rho),  dz/dpsi = cos psi ds/dpsi,  drho/dpsi = sin psi ds/dpsi,
+// valid for u* >= 0 and psi in (-90, 90) deg, where d psi/ds > 0. States: z, rho. Quadratures
+// (CVodeQuadInit, error-controlled): the volume and area integrals, the two components of the
+// liquid-gas tensor mu_Saw, and two F-derivatives used for d(gap)/d(delta1) and d(V)/d(delta1).
+// Adams-Moulton with fixed-point iteration (the problem is not stiff).
+//
+// Thread safety: one object owns its SUNContext and CVODES memory and reuses them across calls
+// (CVodeReInit): never share one object between threads; give each thread (or curve) its own.
+#include <array>
+#include <memory>
+
+namespace munsat::tablegen {
+
+// The integrals along the meridian, psi from psi0 to psi1 (dimensionless, lengths / R2).
+struct MeridianIntegrals {
+  double axial_length = 0.0;     // L = int dz
+  double rho_end = 0.0;          // rho at psi1 (from the ODE; compare with sin(delta2))
+  double volume_integral = 0.0;  // int pi rho^2 dz
+  double area = 0.0;             // A = int 2 pi rho ds
+  double saw_axial = 0.0;        // int 2 pi rho cos^2 psi ds  (= A - nn_ax)
+  double saw_transverse = 0.0;   // int pi rho (1 + sin^2 psi) ds (= A - nn_tr)
+  double dlength_dforce = 0.0;   // int d/dF (dz/dpsi) dpsi at fixed psi, rho = rho(psi; F*)
+  double dvolume_dforce = 0.0;   // int d/dF (pi rho^2 dz/dpsi) dpsi at fixed psi
+  long steps = 0;                // CVODES internal steps
+};
+
+// Per-call accuracy: CVODES relative tolerance and the magnitudes from which the absolute
+// tolerances are set (absolute = rel_tol * kAbsFraction * scale, each integral being positive).
+struct MeridianTolerances {
+  double rel_tol = 1e-10;
+  double rho_scale = 1.0;                 // smallest rho on the meridian
+  std::array<double, 7> integral_scale{};  // z, then the six quadratures in the order above
+};
+
+class MeridianIntegrator {
+ public:
+  MeridianIntegrator();
+  ~MeridianIntegrator();
+  MeridianIntegrator(MeridianIntegrator&&) noexcept;
+  MeridianIntegrator& operator=(MeridianIntegrator&&) noexcept;
+  MeridianIntegrator(const MeridianIntegrator&) = delete;
+  MeridianIntegrator& operator=(const MeridianIntegrator&) = delete;
+
+  // Integrate from (psi0, z = 0, rho0) to psi1 > psi0 (rad). Throws std::runtime_error on a
+  // CVODES failure (the message names the function and its flag).
+  MeridianIntegrals integrate(double psi0_rad, double psi1_rad, double rho0, double ustar,
+                              const MeridianTolerances& tol);
+
+  // The integrands at (psi, rho): d/dpsi of [z, rho] and of the six quadratures.
+  static void state_rates(double psi, double rho, double ustar, double rates[2]);
+  static void quadrature_rates(double psi, double rho, double ustar, double rates[6]);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace munsat::tablegen

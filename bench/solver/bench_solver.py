@@ -1,0 +1,380 @@
+#!/usr/bin/python3
+"""Solver benchmark: munsat at several tolerances against YADE's solveLaplace_uc.py at several
+deltaZ, side by side in one run on the same bridges, each compared with a tight munsat reference.
+
+    /usr/bin/python3 bench/solver/bench_solver.py [--time-solver PATH] [--quick]
+
+Writes bench/results/solver_speed_accuracy.{csv,png,md} and solver_speed_accuracy_raw.json
+(see bench/solver/README.md). Needs YADE's examples (Debian package yade), python3-scipy,
+python3-matplotlib, and the `time_solver` program built from bench/solver/time_solver.cpp.
+"""
+import argparse
+import datetime
+import glob
+import json
+import math
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.abspath(os.path.join(HERE, '..', '..'))
+YADE_DIR = '/usr/share/doc/yade/examples/capillaryLaplaceYoung'
+sys.path.insert(0, os.path.join(ROOT, 'bench', 'yade_reference'))
+import make_fixture  # noqa: E402  (independent quadrature, YADE's error model)
+
+# The sweep: (r, theta_deg, u*, delta1_deg values), every bridge on the stable branch with a
+# positive gap, r in [1, 10], theta in {0, 30, 60}, u* from 1 to 1000: 21 bridges.
+SWEEP = [
+    (1, 0, 1, [28, 32, 36]),
+    (2, 30, 10, [14, 18, 22]),
+    (5, 60, 1, [18, 22, 26]),
+    (10, 0, 100, [16, 19, 22]),
+    (1, 60, 100, [2.5, 3.2, 4]),
+    (2, 0, 1000, [1.5, 2.0, 2.6]),
+    (10, 30, 10, [28, 31, 35]),
+]
+YADE_DELTA_Z = [3e-5, 1e-5, 4e-6, 2e-6, 1e-6, 4e-7, 2e-7, 1e-7]  # 2e-6: YADE's writesCapFile.m default
+MUNSAT_TOLS = [1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12]
+REFERENCE_TOL = 1e-13
+
+
+def load_yade():
+    """solveLaplace_uc from its installed file; it execfile()s solveLiqBridge.py from the current
+    directory, and expects a YADE session's names (math's functions, numpy)."""
+    ns = {}
+    exec('from math import *\nimport numpy\n', ns)
+    cwd = os.getcwd()
+    os.chdir(YADE_DIR)
+    try:
+        path = os.path.join(YADE_DIR, 'solveLaplace_uc.py')
+        with open(path) as f:
+            exec(compile(f.read(), path, 'exec'), ns)
+    finally:
+        os.chdir(cwd)
+    return ns['solveLaplace_uc']
+
+
+def run_yade(solve_uc, levels):
+    """Each family is one solveLaplace_uc call over its delta1 values (YADE's own unit of work);
+    time per bridge = call time / bridges computed. Cheap levels are repeated (best of 3)."""
+    out = []
+    for dz in levels:
+        seconds, rows, computed = 0.0, [], 0
+        t_level = time.perf_counter()
+        for (r, theta, ustar, d1s) in SWEEP:
+            best, sol = math.inf, None
+            for rep in range(3):
+                t0 = time.perf_counter()
+                sol = solve_uc(theta, r, ustar, numpy.array(d1s, dtype=float), dz, 0)
+                best = min(best, time.perf_counter() - t0)
+                if best > 0.5:
+                    break
+            seconds += best
+            computed += len(d1s)
+            for row in sol:
+                rows.append(dict(r=r, theta_deg=theta, ustar=ustar, gap=row[0], volume=row[2], force=row[3],
+                                 delta1_deg=row[4], delta2_deg=row[5]))
+        out.append(dict(deltaZ=dz, seconds_per_bridge=seconds / computed, computed=computed, stable=len(rows),
+                        rows=rows))
+        print(f'YADE deltaZ {dz:.0e}: {seconds / computed * 1e3:.2f} ms/bridge, {len(rows)}/{computed} stable, '
+              f'level took {time.perf_counter() - t_level:.1f} s', flush=True)
+    return out
+
+
+def find_time_solver():
+    for pattern in ('build*/bench/solver/time_solver', 'build*/bench-solver/time_solver'):
+        hits = sorted(glob.glob(os.path.join(ROOT, pattern)), key=os.path.getmtime, reverse=True)
+        if hits:
+            return hits[0]
+    raise SystemExit('time_solver not found: build it (target time_solver) or pass --time-solver')
+
+
+def run_munsat(exe, yade_levels, tols, min_seconds):
+    fams = []
+    for (r, theta, ustar, d1s) in SWEEP:
+        gaps = [row['gap'] for lev in yade_levels for row in lev['rows']
+                if (row['r'], row['theta_deg'], row['ustar']) == (r, theta, ustar)]
+        fams.append(dict(r=r, theta_deg=theta, ustar=ustar, delta1_deg=d1s, query_gaps=gaps))
+    spec = dict(tolerances=tols, reference_tol=REFERENCE_TOL, min_seconds=min_seconds, trials=3, families=fams)
+    with tempfile.NamedTemporaryFile('w', suffix='.json', delete=False) as f:
+        json.dump(spec, f)
+        path = f.name
+    try:
+        res = subprocess.run([exe, path], capture_output=True, text=True)
+    finally:
+        os.unlink(path)
+    sys.stderr.write(res.stderr)
+    if res.returncode != 0:
+        raise SystemExit(f'time_solver failed ({res.returncode})')
+    return json.loads(res.stdout), fams
+
+
+def rel(a, b):
+    return abs(a - b) / abs(b)
+
+
+def yade_errors(yade_levels, munsat, fams):
+    """Per level: worst relative error of YADE's (d*, V*, F*): d* against the reference at the same
+    delta1, V* and F* against the reference bridge at YADE's own gap."""
+    ref = munsat['reference']
+    for lev in yade_levels:
+        worst = [0.0, 0.0, 0.0]
+        beyond = 0
+        for row in lev['rows']:
+            i = next(k for k, f in enumerate(fams) if (f['r'], f['theta_deg'], f['ustar']) ==
+                     (row['r'], row['theta_deg'], row['ustar']))
+            k = min(range(len(fams[i]['delta1_deg'])), key=lambda j: abs(fams[i]['delta1_deg'][j] - row['delta1_deg']))
+            at_d1 = ref[i]['at_delta1'][k]
+            q = fams[i]['query_gaps'].index(row['gap'])
+            at_gap = ref[i]['at_query_gaps'][q]
+            e = [rel(row['gap'], at_d1['gap'])]
+            if at_gap is None:  # YADE's gap beyond the rupture distance: compare at the same delta1
+                beyond += 1
+                e += [rel(row['volume'], at_d1['volume']), rel(row['force'], at_d1['force'])]
+            else:
+                e += [rel(row['volume'], at_gap['volume']), rel(row['force'], at_gap['force'])]
+            row['rel_err'] = e
+            worst = [max(a, b) for a, b in zip(worst, e)]
+        lev['worst_rel_err'] = worst
+        lev['gaps_beyond_rupture'] = beyond
+
+
+def reference_checks(munsat, fams, yade_levels):
+    """Justify the reference: (1) munsat converges as rel_tol shrinks (errors vs the reference at
+    each tolerance, in the runs), (2) it matches an independent quadrature, (3) YADE's finest run
+    agrees with it within YADE's own error bound (error model of bench/yade_reference)."""
+    worst_quad = 0.0
+    for i, f in enumerate(fams):
+        for k, d1 in enumerate(f['delta1_deg']):
+            q = make_fixture.quadrature_bridge(f['r'], f['theta_deg'], f['ustar'], d1)
+            m = munsat['reference'][i]['at_delta1'][k]
+            worst_quad = max(worst_quad, *(rel(m[x], q[x]) for x in ('gap', 'volume', 'force', 'delta2_deg')))
+    # every pair of YADE levels (h, 2h): its error against the reference over its own bound
+    by_dz = {lev['deltaZ']: lev for lev in yade_levels}
+    pairs = []
+    for h in sorted(by_dz):
+        two = next((z for z in by_dz if abs(z - 2 * h) < 1e-3 * h), None)
+        if two is None:
+            continue
+        worst = 0.0
+        for a in by_dz[h]['rows']:
+            b = next(x for x in by_dz[two]['rows'] if (x['r'], x['theta_deg'], x['ustar'], x['delta1_deg']) ==
+                     (a['r'], a['theta_deg'], a['ustar'], a['delta1_deg']))
+            i = next(k for k, f in enumerate(fams) if (f['r'], f['theta_deg'], f['ustar']) ==
+                     (a['r'], a['theta_deg'], a['ustar']))
+            k = min(range(len(fams[i]['delta1_deg'])), key=lambda j: abs(fams[i]['delta1_deg'][j] - a['delta1_deg']))
+            m = munsat['reference'][i]['at_delta1'][k]
+            term = make_fixture.termination(a['r'], a['theta_deg'], a['ustar'], a['delta2_deg'])
+            for x in ('gap', 'volume'):
+                est = abs(a[x] - b[x]) + term['sensitivity'][x] * (3 * h + term['stop_bias_b'])
+                worst = max(worst, abs(a[x] - m[x]) / est)
+        pairs.append(dict(deltaZ=h, worst_error_over_bound=worst))
+    return dict(worst_rel_diff_vs_quadrature=worst_quad, yade_error_over_bound=pairs)
+
+
+def interpolate_time(points, err):
+    """munsat's time per bridge at worst error `err`, log-log interpolation along its tolerance
+    sweep; None when err is outside the range the sweep covers."""
+    pts = sorted(points, key=lambda p: p['worst'])
+    for a, b in zip(pts, pts[1:]):
+        if a['worst'] <= err <= b['worst'] and a['worst'] > 0:
+            w = math.log(err / a['worst']) / math.log(b['worst'] / a['worst'])
+            return math.exp(math.log(a['seconds']) + w * math.log(b['seconds'] / a['seconds']))
+    return None
+
+
+def speed_ratios(yade_levels, munsat_points):
+    """For each YADE level: the cheapest munsat point at equal or better worst error (discrete
+    tolerances: conservative), and munsat's time interpolated at exactly YADE's error."""
+    out = []
+    for lev in yade_levels:
+        ey = max(lev['worst_rel_err'])
+        ok = [p for p in munsat_points if p['worst'] <= ey]
+        if not ok:
+            continue
+        best = min(ok, key=lambda p: p['seconds'])
+        t_eq = interpolate_time(munsat_points, ey)
+        out.append(dict(deltaZ=lev['deltaZ'], yade_seconds=lev['seconds_per_bridge'], yade_worst=ey,
+                        munsat_rel_tol=best['rel_tol'], munsat_seconds=best['seconds'], munsat_worst=best['worst'],
+                        ratio=lev['seconds_per_bridge'] / best['seconds'],
+                        ratio_interpolated=(lev['seconds_per_bridge'] / t_eq) if t_eq else None))
+    return out
+
+
+def chart(path, yade_levels, m1, m2, ratios):
+    import matplotlib
+    matplotlib.use('Agg')
+    from matplotlib import pyplot as plt
+    fig, ax = plt.subplots(figsize=(8.5, 6))
+    ax.loglog([p['seconds'] for p in m1], [p['worst'] for p in m1], 'o-', color='tab:blue',
+              label='munsat, bridge at given $\\delta_1$ (rel_tol labelled)')
+    for p in m1:
+        ax.annotate(f"{p['rel_tol']:.0e}", (p['seconds'], p['worst']), textcoords='offset points', xytext=(5, 3),
+                    fontsize=7, color='tab:blue')
+    ax.loglog([p['seconds'] for p in m2], [p['worst'] for p in m2], 's--', color='tab:cyan', ms=4,
+              label='munsat, stable bridge at given gap (+ family set-up amortised)')
+    ys = [lev['seconds_per_bridge'] for lev in yade_levels]
+    ax.loglog(ys, [max(lev['worst_rel_err']) for lev in yade_levels], 'D-', color='tab:red',
+              label="YADE solveLaplace_uc.py ($\\Delta z$ labelled)")
+    for lev in yade_levels:
+        ax.annotate(f"{lev['deltaZ']:.0e}", (lev['seconds_per_bridge'], max(lev['worst_rel_err'])),
+                    textcoords='offset points', xytext=(5, 3), fontsize=7, color='tab:red')
+    # annotate: YADE's coarsest level, its production setting (writesCapFile.m: 2e-6), its best
+    shown = {}
+    if ratios:
+        shown[ratios[0]['deltaZ']] = ratios[0]
+        best = min(ratios, key=lambda x: x['yade_worst'])
+        shown[best['deltaZ']] = best
+        for rr in ratios:
+            if abs(rr['deltaZ'] - 2e-6) < 1e-12:
+                shown[rr['deltaZ']] = rr
+    for rr in shown.values():
+        ax.annotate('', xy=(rr['munsat_seconds'], rr['munsat_worst']), xytext=(rr['yade_seconds'], rr['yade_worst']),
+                    arrowprops=dict(arrowstyle='->', color='0.45', lw=0.8, ls=':'))
+        ax.text(rr['yade_seconds'] * 0.8, rr['yade_worst'] * 0.55,
+                f"$\\Delta z$={rr['deltaZ']:.0e}: {rr['ratio']:,.0f}x faster\nat equal or better accuracy",
+                ha='right', va='top', fontsize=7.5, color='0.2')
+    ax.set_xlabel('time per bridge (s)')
+    ax.set_ylabel('worst relative error in $F^*$, $V^*$, $d^*$ over the sweep')
+    ax.set_title(f'Bridge solver speed and accuracy ({sum(len(s[3]) for s in SWEEP)} bridges, '
+                 f'reference munsat rel_tol {REFERENCE_TOL:.0e})', fontsize=10)
+    ax.grid(True, which='both', alpha=0.3)
+    ax.legend(fontsize=8, loc='lower right')
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument('--time-solver', help='path of the time_solver program (default: newest build*/bench/solver/)')
+    ap.add_argument('--out-dir', default=os.path.join(ROOT, 'bench', 'results'))
+    ap.add_argument('--quick', action='store_true', help='coarse YADE levels only, short munsat timing (smoke test)')
+    args = ap.parse_args()
+    t_start = time.perf_counter()
+    started = datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')
+    load_before = os.getloadavg()
+    exe = args.time_solver or find_time_solver()
+    levels = YADE_DELTA_Z[:3] if args.quick else YADE_DELTA_Z
+    tols = MUNSAT_TOLS[::4] if args.quick else MUNSAT_TOLS
+
+    solve_uc = load_yade()
+    yade_levels = run_yade(solve_uc, levels)
+    munsat, fams = run_munsat(exe, yade_levels, tols, 0.05 if args.quick else 0.3)
+    yade_errors(yade_levels, munsat, fams)
+    checks = reference_checks(munsat, fams, yade_levels)
+
+    m1 = [dict(rel_tol=r['rel_tol'], seconds=r['seconds_per_bridge_delta1_mode'],
+               worst=max(r['worst_rel_err_delta1_mode']), errs=r['worst_rel_err_delta1_mode']) for r in munsat['runs']]
+    per_curve = len(SWEEP[0][3])
+    m2 = [dict(rel_tol=r['rel_tol'], seconds=r['seconds_per_bridge_gap_mode'] + r['seconds_per_family'] / per_curve,
+               worst=max(r['worst_rel_err_gap_mode']), errs=r['worst_rel_err_gap_mode']) for r in munsat['runs']]
+    ratios = speed_ratios(yade_levels, m1)
+    ratios_gap = speed_ratios(yade_levels, m2)
+
+    os.makedirs(args.out_dir, exist_ok=True)
+    base = os.path.join(args.out_dir, 'solver_speed_accuracy')
+    with open(base + '.csv', 'w') as f:
+        f.write('solver,task,parameter,seconds_per_bridge,rel_err_gap,rel_err_volume,rel_err_force,worst_rel_err\n')
+        for lev in yade_levels:
+            e = lev['worst_rel_err']
+            f.write(f"yade_solveLaplace_uc,delta1,deltaZ={lev['deltaZ']:.1e},{lev['seconds_per_bridge']:.6e},"
+                    f"{e[0]:.3e},{e[1]:.3e},{e[2]:.3e},{max(e):.3e}\n")
+        for name, pts in (('delta1', m1), ('gap', m2)):
+            for p in pts:
+                e = p['errs']
+                f.write(f"munsat,{name},rel_tol={p['rel_tol']:.0e},{p['seconds']:.6e},"
+                        f"{e[0]:.3e},{e[1]:.3e},{e[2]:.3e},{p['worst']:.3e}\n")
+    chart(base + '.png', yade_levels, m1, m2, ratios)
+    elapsed = time.perf_counter() - t_start
+    with open(base + '_raw.json', 'w') as f:
+        json.dump(dict(started=started, elapsed_s=elapsed, load_before=load_before, load_after=os.getloadavg(),
+                       sweep=SWEEP, yade=[{k: v for k, v in lev.items()} for lev in yade_levels],
+                       munsat_runs=[{k: v for k, v in r.items() if k != 'bridges'} for r in munsat['runs']],
+                       reference_checks=checks, ratios_delta1=ratios, ratios_gap=ratios_gap), f, indent=1)
+    write_md(base + '.md', started, elapsed, load_before, exe, args, yade_levels, m1, m2, ratios, ratios_gap, checks)
+    print(f'wrote {base}.{{csv,png,md}} in {elapsed:.0f} s')
+    for rr in ratios:
+        print(f"  YADE deltaZ {rr['deltaZ']:.0e} ({rr['yade_seconds'] * 1e3:.2f} ms, err {rr['yade_worst']:.1e}) vs munsat "
+              f"rel_tol {rr['munsat_rel_tol']:.0e} ({rr['munsat_seconds'] * 1e6:.1f} us, err {rr['munsat_worst']:.1e}): "
+              f"{rr['ratio']:,.0f}x")
+
+
+def write_md(path, started, elapsed, load_before, exe, args, yade_levels, m1, m2, ratios, ratios_gap, checks):
+    n = sum(len(s[3]) for s in SWEEP)
+    cmd = 'nice -n 0 /usr/bin/python3 bench/solver/bench_solver.py' + (f' --time-solver {os.path.relpath(exe, ROOT)}')
+    L = []
+    L.append('# Solver speed and accuracy: munsat vs YADE\'s solveLaplace_uc.py\n')
+    L.append(f'Measured {started} on {platform.node()} ({os.cpu_count()} cores, load average before the run '
+             f'{load_before[0]:.2f}), total {elapsed:.0f} s. Reproduce from the repository root, with '
+             '`time_solver` built (target of bench/solver/CMakeLists.txt):\n')
+    L.append(f'    {cmd}\n')
+    L.append(f'![chart](solver_speed_accuracy.png)\n')
+    L.append(f'Sweep: {n} bridges on the stable branch, {len(SWEEP)} curves (r, theta, u*) = ' +
+             ', '.join(f'({r}, {t}, {u})' for r, t, u, _ in SWEEP) + ', three filling angles each. '
+             'Error: worst over the sweep of the relative errors in d* (at the same delta1), V* and F* (against '
+             f'the reference bridge at the solver\'s own gap); reference = munsat at rel_tol {REFERENCE_TOL:.0e}.\n')
+    L.append('Per bridge: YADE computes a whole curve per `solveLaplace_uc` call (one `solveLiqBridge` per '
+             'delta1); its time per bridge is the call time divided by the bridges it computed (all of them '
+             'stable and kept, so the count is the same whether one counts computed or returned bridges). '
+             'munsat "delta1" is the same task (`BridgeSolver::solve_delta1`); munsat "gap" is the table\'s task '
+             '(`BridgeFamily::stable_at_gap` at the reference gaps, plus the family set-up, which locates the '
+             'rupture, divided by the 3 bridges per curve of this sweep: pessimistic, a table curve has dozens). '
+             'munsat times are in-process (best of 3 runs of >= 0.3 s); YADE cheap levels best of 3 calls.\n')
+    L.append('| solver | task | parameter | time per bridge | err d* | err V* | err F* | worst |')
+    L.append('|---|---|---|---|---|---|---|---|')
+    for lev in yade_levels:
+        e = lev['worst_rel_err']
+        L.append(f"| YADE | delta1 | deltaZ {lev['deltaZ']:.0e} | {lev['seconds_per_bridge'] * 1e3:.3g} ms | {e[0]:.1e} | "
+                 f"{e[1]:.1e} | {e[2]:.1e} | {max(e):.1e} |")
+    for name, pts in (('delta1', m1), ('gap', m2)):
+        for p in pts:
+            e = p['errs']
+            L.append(f"| munsat | {name} | rel_tol {p['rel_tol']:.0e} | {p['seconds'] * 1e6:.3g} us | {e[0]:.1e} | "
+                     f"{e[1]:.1e} | {e[2]:.1e} | {p['worst']:.1e} |")
+    L.append('')
+    L.append('## Speed ratio at equal or better accuracy\n')
+    L.append('For each YADE deltaZ, the cheapest munsat tolerance whose worst error is at most YADE\'s:\n')
+    L.append('| YADE deltaZ | YADE time | YADE worst | munsat rel_tol | munsat time | munsat worst | ratio (delta1 task) | ratio at exactly equal error (interpolated) | ratio (gap task) |')
+    L.append('|---|---|---|---|---|---|---|---|---|')
+    for rr in ratios:
+        rg = next((x for x in ratios_gap if x['deltaZ'] == rr['deltaZ']), None)
+        L.append(f"| {rr['deltaZ']:.0e} | {rr['yade_seconds'] * 1e3:.3g} ms | {rr['yade_worst']:.1e} | "
+                 f"{rr['munsat_rel_tol']:.0e} | {rr['munsat_seconds'] * 1e6:.3g} us | {rr['munsat_worst']:.1e} | "
+                 f"{rr['ratio']:,.0f} | " + (f"{rr['ratio_interpolated']:,.0f}" if rr['ratio_interpolated'] else '-') +
+                 f" | {rg['ratio']:,.0f} |" if rg else '')
+    if ratios:
+        lo = min(ratios, key=lambda x: x['ratio'])
+        L.append(f"\nSmallest ratio over YADE's levels: **{lo['ratio']:,.0f}x** (deltaZ {lo['deltaZ']:.0e}, "
+                 f"delta1 task)" + (f"; gap task: **{min(x['ratio'] for x in ratios_gap):,.0f}x**." if ratios_gap else '.'))
+    L.append('\n## The reference\n')
+    L.append(f"- Converges: the errors of munsat against it fall with rel_tol (table above) down to "
+             f"{m1[-1]['worst']:.1e} at rel_tol {m1[-1]['rel_tol']:.0e}.")
+    L.append(f"- Independent check: against a psi-parametrised quadrature (scipy, epsrel 1e-13, "
+             f"bench/yade_reference/make_fixture.py) its d*, V*, F*, delta2 differ by at most "
+             f"{checks['worst_rel_diff_vs_quadrature']:.1e} (relative) on the {n} bridges.")
+    for pr in checks['yade_error_over_bound']:
+        L.append(f"- YADE at deltaZ {pr['deltaZ']:.0e} differs from it in d*, V* by at most "
+                 f"{pr['worst_error_over_bound']:.2f} x YADE's own error bound |X(h) - X(2h)| + S_X (3h + b) "
+                 "(bench/yade_reference/README.md), h and 2h from this run.")
+    L.append("- YADE's error does not shrink with deltaZ everywhere: its stopping test `rho < 1.00001 rho_R` "
+             "overshoots the contact line by b = 1e-5 rho_R / rho'_R whatever deltaZ (a floor of ~1e-5 relative "
+             "in d*, V*), and below deltaZ ~ 2e-7 round-off grows (rho' is a difference quotient "
+             "(rho_{i+1} - rho_i)/deltaZ): for r = 1, theta = 0, u* = 1, delta1 = 32 the gap error is 3.0e-6 at "
+             "2e-7, 1.2e-5 at 1e-7, 1.3e-4 at 5e-8, hence the bound's slight excess at 1e-7. The worst errors "
+             "over the sweep come from its smallest bridges (u* = 100, 1000: gaps ~1e-3, a few hundred steps "
+             "at deltaZ = 2e-6).")
+    L.append("- munsat's achieved error is ~10-25 x rel_tol in V* at loose tolerances (the volume is the "
+             "difference of the meridian integral and the two caps); the chart uses the achieved error, not "
+             "the tolerance.")
+    with open(path, 'w') as f:
+        f.write('\n'.join(L) + '\n')
+
+
+if __name__ == '__main__':
+    main()

@@ -39,7 +39,7 @@ struct BridgeParameters {
 // The default reaches relative 1e-8 or better in every output across r in [1, 10], theta in
 // [0, 60] deg, u* in [0.5, 5000] (tests/test_bridge_solver.cpp against tests/reference_meridian.hpp).
 struct SolverAccuracy {
-  double rel_tol = 1e-10;
+  double rel_tol = 1e-11;
 };
 
 // Throws munsat::InputError for parameters outside their ranges (r >= 1, 0 <= theta < 90, u* >= 0,

@@ -1,0 +1,243 @@
+// The single-bridge solver (tablegen/bridge_solver.hpp) against independent references:
+// tests/reference_meridian.hpp (closed-form rho(psi), adaptive Gauss-Kronrod), the exact catenoid
+// at u* = 0, the exact identity of bridge-math.md, and finite differences of the reference.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <thread>
+#include <tuple>
+#include <vector>
+
+#include "common/input_error.hpp"
+#include "tablegen/bridge_solver.hpp"
+#include "tests/reference_meridian.hpp"
+
+namespace {
+
+using munsat::tablegen::BridgeParameters;
+using munsat::tablegen::BridgeSolution;
+using munsat::tablegen::BridgeSolver;
+using munsat::tablegen::SolverAccuracy;
+constexpr double pi = std::numbers::pi;
+constexpr double deg = pi / 180.0;
+
+double relative(double value, double reference, double scale = 0.0) {
+  return std::fabs(value - reference) / std::max(std::fabs(reference), scale);
+}
+
+// Largest relative deviation of one solve from the reference at the same delta1 (gap relative to the
+// axial length L, since d* passes through 0 at contact; tensor components relative to the tensor).
+double worst_deviation(const BridgeSolution& s, const munsat::reference::ReferenceBridge& q) {
+  const auto& b = s.properties;
+  auto tensor = [](const munsat::AxialTensor& t, const std::array<double, 2>& ref) {
+    const double scale = std::max(std::fabs(ref[0]), std::fabs(ref[1]));
+    return std::max(relative(t.axial, ref[0], scale), relative(t.transverse, ref[1], scale));
+  };
+  return std::max({relative(b.gap, q.gap, s.axial_length), relative(b.volume, q.volume),
+                   relative(b.force, q.force), relative(b.delta2_deg * deg, q.delta2), relative(b.area, q.area),
+                   relative(b.energy, q.energy, b.area), tensor(b.mu_Vw, q.mu_Vw), tensor(b.mu_Ssw, q.mu_Ssw),
+                   tensor(b.mu_Saw, q.mu_Saw), tensor(b.mu_Gamma, q.mu_Gamma)});
+}
+
+const std::vector<std::tuple<double, double, double>> kSpread = {
+    {1.0, 0.0, 0.0},    {1.0, 30.0, 0.5},  {1.5, 10.0, 5.0},  {2.0, 60.0, 50.0},
+    {4.0, 20.0, 500.0}, {10.0, 0.0, 1.0},  {10.0, 45.0, 5000.0}, {7.0, 60.0, 0.5}};
+
+TEST(BridgeSolver, AgreesWithIndependentReferenceAtDefaultTolerance) {
+  double worst = 0.0;
+  for (auto [r, theta, ustar] : kSpread) {
+    const BridgeSolver solver({r, theta, ustar});
+    const munsat::reference::ReferenceFamily ref(r, theta, ustar);
+    for (double fraction : {0.05, 0.2, 0.4, 0.6}) {
+      const double d1 = fraction * solver.max_delta1();
+      const double e = worst_deviation(solver.solve(d1), ref.at_delta1(d1));
+      EXPECT_LT(e, 1e-8) << "r " << r << " theta " << theta << " u* " << ustar << " delta1 " << d1 / deg;
+      worst = std::max(worst, e);
+    }
+  }
+  RecordProperty("worst_relative_deviation", std::to_string(worst));
+}
+
+TEST(BridgeSolver, ConvergesUnderToleranceRefinement) {
+  for (auto [r, theta, ustar] : {std::tuple{1.0, 0.0, 0.0}, {3.0, 40.0, 20.0}, {10.0, 10.0, 2000.0}}) {
+    const munsat::reference::ReferenceFamily ref(r, theta, ustar);
+    std::vector<double> errors;
+    for (double tol : {1e-6, 1e-8, 1e-10, 1e-12}) {
+      const BridgeSolver solver({r, theta, ustar}, {tol});
+      double worst = 0.0;
+      for (double fraction : {0.1, 0.3, 0.5}) {
+        const double d1 = fraction * solver.max_delta1();
+        worst = std::max(worst, worst_deviation(solver.solve(d1), ref.at_delta1(d1)));
+      }
+      errors.push_back(worst);
+    }
+    for (std::size_t k = 1; k < errors.size(); ++k) {
+      // Each hundredfold tightening gains at least a factor 5 until the reference's own ~1e-13 floor
+      // (the global error of the variable-order Adams method scales roughly like the tolerance).
+      EXPECT_TRUE(errors[k] < 0.2 * errors[k - 1] || errors[k] < 1e-12)
+          << "r " << r << " tolerance step " << k << ": " << errors[k - 1] << " -> " << errors[k];
+    }
+    EXPECT_LT(errors.back(), 1e-9);
+  }
+}
+
+TEST(BridgeSolver, ExactIdentityOfTheFourTensors) {
+  // u*(mu_Vw + mu_Ssw) + (mu_Saw + mu_Gamma) = [2 pi F* (1/r + 1 + d*), 0] (bridge-math.md, Eq. 4 = 5).
+  for (auto [r, theta, ustar] : kSpread) {
+    for (double tol : {1e-10, 1e-13}) {
+      const BridgeSolver solver({r, theta, ustar}, {tol});
+      for (double fraction : {0.1, 0.45, 0.8}) {
+        const auto b = solver.solve_delta1(fraction * solver.max_delta1());
+        const double lever = 2.0 * pi * b.force * (1.0 / r + 1.0 + b.gap);
+        const double axial = ustar * (b.mu_Vw.axial + b.mu_Ssw.axial) + b.mu_Saw.axial + b.mu_Gamma.axial;
+        const double transverse =
+            ustar * (b.mu_Vw.transverse + b.mu_Ssw.transverse) + b.mu_Saw.transverse + b.mu_Gamma.transverse;
+        EXPECT_NEAR(std::hypot(axial - lever, transverse) / lever, b.identity_residual, 1e-15);
+        EXPECT_LT(b.identity_residual, tol == 1e-13 ? 1e-11 : 1e-8)
+            << "r " << r << " theta " << theta << " u* " << ustar << " tol " << tol;
+      }
+    }
+  }
+}
+
+// The exact catenoid (u* = 0): rho = a cosh(t/a) with a = F*, tan psi = sinh(t/a), so every
+// integral is elementary; delta2 from sin d2 sin(d2 + theta) = F*, i.e. cos(2 d2 + theta) = cos theta - 2F*.
+struct Catenoid {
+  double gap, volume, area, delta2;
+};
+Catenoid catenoid(double r, double theta_deg, double d1) {
+  const double theta = theta_deg * deg;
+  const double a = std::sin(d1) * std::sin(d1 + theta) / r;
+  const double d2 = 0.5 * (std::acos(std::cos(theta) - 2.0 * a) - theta);
+  const double t0 = a * std::asinh(std::tan(d1 + theta - 0.5 * pi));
+  const double t1 = a * std::asinh(std::tan(0.5 * pi - d2 - theta));
+  auto primitive = [a](double t) { return 0.5 * t + 0.25 * a * std::sinh(2.0 * t / a); };  // int cosh^2(t/a)
+  const double cosh_integral = primitive(t1) - primitive(t0);
+  auto cap = [](double R, double d) { return pi / 3 * R * R * R * std::pow(1 - std::cos(d), 2) * (2 + std::cos(d)); };
+  return {t1 - t0 - (1 - std::cos(d1)) / r - (1 - std::cos(d2)), pi * a * a * cosh_integral - cap(1 / r, d1) - cap(1, d2),
+          2 * pi * a * cosh_integral, d2};
+}
+
+TEST(BridgeSolver, ExactCatenoidAtZeroSuction) {
+  for (double r : {1.0, 1.5, 4.0, 10.0}) {
+    for (double theta : {0.0, 30.0, 60.0}) {
+      const BridgeSolver solver({r, theta, 0.0});
+      for (double fraction : {0.1, 0.3, 0.5, 0.7}) {
+        const double d1 = fraction * solver.max_delta1();
+        const BridgeSolution s = solver.solve(d1);
+        const Catenoid c = catenoid(r, theta, d1);
+        EXPECT_LT(relative(s.properties.gap, c.gap, s.axial_length), 1e-9) << r << " " << theta << " " << fraction;
+        EXPECT_LT(relative(s.properties.volume, c.volume), 1e-8) << r << " " << theta << " " << fraction;
+        EXPECT_LT(relative(s.properties.area, c.area), 1e-8) << r << " " << theta << " " << fraction;
+        EXPECT_LT(relative(s.delta2_rad, c.delta2), 1e-12) << r << " " << theta << " " << fraction;
+      }
+    }
+  }
+}
+
+TEST(BridgeSolver, SymmetricBridgeHasEqualFillingAngles) {
+  for (double theta : {0.0, 25.0, 60.0}) {
+    for (double ustar : {0.0, 3.0, 300.0}) {
+      const BridgeSolver solver({1.0, theta, ustar});
+      for (double fraction : {0.05, 0.5, 0.95}) {
+        const auto b = solver.solve_delta1(fraction * solver.max_delta1());
+        EXPECT_NEAR(b.delta2_deg, b.delta1_deg, 1e-12 * b.delta1_deg);
+      }
+    }
+  }
+}
+
+TEST(BridgeSolver, AreaIsTraceOfNormalTensorIntegral) {
+  // A = nn_ax + 2 nn_tr; the solver integrates A, A - nn_ax and A - nn_tr as separate quadratures.
+  for (auto [r, theta, ustar] : kSpread) {
+    const BridgeSolver solver({r, theta, ustar});
+    for (double fraction : {0.1, 0.5, 0.9}) {
+      const BridgeSolution s = solver.solve(fraction * solver.max_delta1());
+      EXPECT_LT(relative(s.nn_axial + 2.0 * s.nn_transverse, s.properties.area), 1e-9);
+      const auto q = munsat::reference::ReferenceFamily(r, theta, ustar).at_delta1(s.delta1_rad);
+      EXPECT_LT(relative(s.nn_axial, q.nn_ax, q.area), 1e-8);
+      EXPECT_LT(relative(s.nn_transverse, q.nn_tr, q.area), 1e-8);
+    }
+  }
+}
+
+TEST(BridgeSolver, FamilyDerivativesMatchFiniteDifferencesOfTheReference) {
+  for (auto [r, theta, ustar] : kSpread) {
+    const BridgeSolver solver({r, theta, ustar}, {1e-12});
+    const munsat::reference::ReferenceFamily ref(r, theta, ustar);
+    for (double fraction : {0.2, 0.6}) {
+      const double d1 = fraction * solver.max_delta1();
+      const BridgeSolution s = solver.solve(d1);
+      const double h = 1e-4 * d1;  // fourth-order central difference: error ~ h^4, noise ~ 1e-14/h
+      auto fd = [&](auto quantity) {
+        return (-quantity(ref.at_delta1(d1 + 2 * h)) + 8 * quantity(ref.at_delta1(d1 + h)) -
+                8 * quantity(ref.at_delta1(d1 - h)) + quantity(ref.at_delta1(d1 - 2 * h))) / (12 * h);
+      };
+      const double dgap = fd([](const auto& q) { return q.gap; });
+      const double dvolume = fd([](const auto& q) { return q.volume; });
+      const double dforce = fd([](const auto& q) { return q.force; });
+      EXPECT_NEAR(s.dgap_ddelta1, dgap, 1e-7 * (std::fabs(dgap) + s.axial_length)) << r << " " << theta << " " << ustar;
+      EXPECT_NEAR(s.dvolume_ddelta1, dvolume, 1e-7 * (std::fabs(dvolume) + s.properties.volume));
+      EXPECT_NEAR(s.dforce_ddelta1, dforce, 1e-7 * std::fabs(dforce));
+    }
+  }
+}
+
+TEST(BridgeSolver, FirstIntegralIsConservedByTheIntegration) {
+  for (auto [r, theta, ustar] : kSpread) {
+    const BridgeSolver solver({r, theta, ustar});
+    for (double fraction : {0.1, 0.5, 0.9}) EXPECT_LT(solver.solve(fraction * solver.max_delta1()).first_integral_drift, 1e-8);
+  }
+}
+
+TEST(BridgeSolver, AdmissibleFillingAnglesExtendBeyondNinetyMinusTheta) {
+  // The meridian stays a graph (psi in (-90, 90) deg) with psi0 < psi1 up to max_delta1.
+  const BridgeSolver large_ratio({10.0, 0.0, 0.5});
+  EXPECT_GT(large_ratio.max_delta1(), 0.5 * pi);
+  const auto b = large_ratio.solve(95.0 * deg);
+  const auto q = munsat::reference::ReferenceFamily(10.0, 0.0, 0.5).at_delta1(95.0 * deg);
+  EXPECT_LT(worst_deviation(b, q), 1e-8);
+  // Symmetric bridges end where psi0 meets psi1 (delta1 + theta -> 90 deg, less the margin).
+  const BridgeSolver symmetric({1.0, 20.0, 1.0});
+  EXPECT_NEAR(symmetric.max_delta1(), 70.0 * deg, munsat::tablegen::kGraphMarginRad);
+  EXPECT_LT(symmetric.max_delta1(), 70.0 * deg);
+}
+
+TEST(BridgeSolver, RejectsBadParametersAndFillingAngles) {
+  EXPECT_THROW(BridgeSolver({0.5, 0.0, 1.0}), munsat::InputError);
+  EXPECT_THROW(BridgeSolver({1.0, 90.0, 1.0}), munsat::InputError);
+  EXPECT_THROW(BridgeSolver({1.0, -1.0, 1.0}), munsat::InputError);
+  EXPECT_THROW(BridgeSolver({1.0, 0.0, -1.0}), munsat::InputError);
+  EXPECT_THROW(BridgeSolver({std::nan(""), 0.0, 1.0}), munsat::InputError);
+  const BridgeSolver solver({2.0, 10.0, 1.0});
+  EXPECT_THROW(solver.solve(0.0), munsat::InputError);
+  EXPECT_THROW(solver.solve(solver.max_delta1() * 1.01), munsat::InputError);
+  try {
+    solver.solve(-1.0);
+  } catch (const munsat::InputError& e) {
+    EXPECT_EQ(e.key(), "delta1");
+  }
+}
+
+TEST(BridgeSolver, OneSolverPerThreadGivesTheSameResults) {
+  const BridgeParameters p{3.0, 20.0, 40.0};
+  std::vector<double> d1s;
+  for (int k = 1; k <= 20; ++k) d1s.push_back(0.04 * k);
+  std::vector<double> sequential, threaded_a(d1s.size()), threaded_b(d1s.size());
+  {
+    const BridgeSolver solver(p);
+    for (double d1 : d1s) sequential.push_back(solver.solve_delta1(d1).volume);
+  }
+  auto work = [&](std::vector<double>& out) {
+    const BridgeSolver solver(p);
+    for (std::size_t k = 0; k < d1s.size(); ++k) out[k] = solver.solve_delta1(d1s[k]).volume;
+  };
+  std::thread a(work, std::ref(threaded_a)), b(work, std::ref(threaded_b));
+  a.join();
+  b.join();
+  EXPECT_EQ(sequential, threaded_a);
+  EXPECT_EQ(sequential, threaded_b);
+}
+
+}  // namespace

@@ -68,12 +68,13 @@ def run_yade(solve_uc, levels):
         seconds, rows, computed = 0.0, [], 0
         t_level = time.perf_counter()
         for (r, theta, ustar, d1s) in SWEEP:
-            best, sol = math.inf, None
-            for rep in range(3):
+            best, sol, spent = math.inf, None, 0.0
+            for rep in range(3):  # best of 3 calls, fewer when one call is long (> 2 s spent)
                 t0 = time.perf_counter()
                 sol = solve_uc(theta, r, ustar, numpy.array(d1s, dtype=float), dz, 0)
-                best = min(best, time.perf_counter() - t0)
-                if best > 0.5:
+                dt = time.perf_counter() - t0
+                best, spent = min(best, dt), spent + dt
+                if spent > 2.0:
                     break
             seconds += best
             computed += len(d1s)
@@ -307,7 +308,7 @@ def main():
 
 def write_md(path, started, elapsed, load_before, exe, args, yade_levels, m1, m2, ratios, ratios_gap, checks):
     n = sum(len(s[3]) for s in SWEEP)
-    cmd = 'nice -n 0 /usr/bin/python3 bench/solver/bench_solver.py' + (f' --time-solver {os.path.relpath(exe, ROOT)}')
+    cmd = '/usr/bin/python3 bench/solver/bench_solver.py' + (f' --time-solver {os.path.relpath(exe, ROOT)}')
     L = []
     L.append('# Solver speed and accuracy: munsat vs YADE\'s solveLaplace_uc.py\n')
     L.append(f'Measured {started} on {platform.node()} ({os.cpu_count()} cores, load average before the run '
@@ -352,6 +353,21 @@ def write_md(path, started, elapsed, load_before, exe, args, yade_levels, m1, m2
         lo = min(ratios, key=lambda x: x['ratio'])
         L.append(f"\nSmallest ratio over YADE's levels: **{lo['ratio']:,.0f}x** (deltaZ {lo['deltaZ']:.0e}, "
                  f"delta1 task)" + (f"; gap task: **{min(x['ratio'] for x in ratios_gap):,.0f}x**." if ratios_gap else '.'))
+        big = [x for x in ratios if x['ratio'] >= 1000]
+        small = [x for x in ratios if x['ratio'] < 1000]
+        if big:
+            L.append(f"\nmunsat is at least 1000 times faster per bridge, at equal or better accuracy, than YADE at "
+                     f"deltaZ <= {max(x['deltaZ'] for x in big):.0e} (" +
+                     ("including" if any(abs(x['deltaZ'] - 2e-6) < 1e-12 for x in big) else "not including") +
+                     " YADE's default 2e-6 of writesCapFile.m): " +
+                     ', '.join(f"{x['ratio']:,.0f}x at {x['deltaZ']:.0e}" for x in big) + '.' +
+                     (" At YADE's coarser settings (" + ', '.join(f"{x['deltaZ']:.0e}: worst error "
+                      f"{x['yade_worst']:.1e}, {x['ratio']:,.0f}x" for x in small) +
+                      ") the ratio is below 1000: munsat's cost per bridge does not fall below its floor of "
+                      f"{min(p['seconds'] for p in m1) * 1e6:.0f} us (rel_tol {MUNSAT_TOLS[0]:.0e}) however loose the "
+                      "tolerance." if small else ''))
+        else:
+            L.append("\nAt none of this run's YADE settings is munsat 1000 times faster at equal or better accuracy.")
     L.append('\n## The reference\n')
     L.append(f"- Converges: the errors of munsat against it fall with rel_tol (table above) down to "
              f"{m1[-1]['worst']:.1e} at rel_tol {m1[-1]['rel_tol']:.0e}.")

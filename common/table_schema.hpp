@@ -5,12 +5,17 @@
 // Grid: axes ustar[n_u] (u* = u_c R2/gamma, increasing), theta_deg[n_t], r[n_r] (R2/R1 >= 1),
 // and a per-curve gap axis built from the uniform parameter s_j = j/(n_gap-1) in [0, 1]:
 //     gap(s) = d_rupt - (d_rupt - d_min) s^2        (s = 0 at rupture, s = 1 at d_min)
-// so points crowd towards the rupture fold, where quantities go like sqrt(d_rupt - d).
-// d_min is 0 (contact) unless the stable branch ends above contact (large r, small u*).
-// Every bridge quantity is a dataset of shape [n_u, n_t, n_r, n_gap] under /bridge/;
-// per-curve values (shape [n_u, n_t, n_r]) live under /curve/.
+// so points crowd towards the rupture fold, where quantities go like sqrt(d_rupt - d); every
+// quantity is a smooth (analytic) function of s on [0, 1], the fold included.
+// d_min is 0 (contact) unless the stable branch ends above contact (large r, small u*); then
+// /curve/status says kEndsAboveContact.
+// Every bridge quantity is a dataset of shape [n_u, n_t, n_r, n_gap] (C order, last index
+// fastest) under /bridge/; per-curve values (shape [n_u, n_t, n_r]) live under /curve/.
+// Every dataset carries a string attribute "units" (kUnits below); the reader checks it.
+// No dataset contains NaN: a point that could not be solved holds 0 and valid = 0.
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <string_view>
 
 namespace munsat::table_schema {
@@ -28,6 +33,16 @@ inline constexpr std::string_view kAttrSurfaceTension = "surface_tension_N_per_m
 inline constexpr std::string_view kAttrRelTolerance = "solver_rel_tolerance";
 inline constexpr std::string_view kAttrSpec = "spec_toml";               // the spec text, verbatim
 inline constexpr std::string_view kAttrGapParametrisation = "gap_parametrisation";
+inline constexpr std::string_view kAttrDerivatives = "derivatives";      // how d*_ds were obtained
+inline constexpr std::string_view kAttrWorstResidual = "worst_identity_residual";  // double
+inline constexpr std::string_view kAttrUnits = "units";                  // per-dataset attribute
+
+inline constexpr std::string_view kScalingText =
+    "YADE scaling: R2 = larger radius, r = R2/R1 >= 1, u* = u_c R2/gamma, lengths / R2, "
+    "F* = F/(2 pi gamma R2) (attractive > 0), V* = V/R2^3, areas / R2^2, E* = E/(gamma R2^2), "
+    "angles in degrees";
+inline constexpr std::string_view kGapParametrisationText =
+    "gap(s) = d_rupt - (d_rupt - d_min) s^2, s = /axes/s uniform in [0,1] (s=0 rupture, s=1 d_min)";
 
 // Axes (1-D datasets).
 inline constexpr std::string_view kAxisUstar = "/axes/ustar";
@@ -38,16 +53,35 @@ inline constexpr std::string_view kAxisS = "/axes/s";  // uniform in [0, 1]
 // Per-curve datasets [n_u, n_t, n_r].
 inline constexpr std::string_view kCurveRupture = "/curve/rupture_gap";  // d_rupt / R2
 inline constexpr std::string_view kCurveMinGap = "/curve/min_gap";      // d_min / R2 (0: reaches contact)
-inline constexpr std::string_view kCurveStatus = "/curve/status";       // int: 0 ok, >0 see CurveStatus
+inline constexpr std::string_view kCurveStatus = "/curve/status";       // int32: see CurveStatus
 
 enum class CurveStatus : int { kOk = 0, kEndsAboveContact = 1, kFailed = 2 };
 
 // Per-bridge datasets [n_u, n_t, n_r, n_gap], all double, all dimensionless (scaling.hpp).
+// mu_Vw is V* [1, 1] (= volume), so it is not stored separately.
 inline constexpr std::string_view kBridgeGroup = "/bridge";
-inline constexpr std::array<std::string_view, 18> kBridgeQuantities = {
+inline constexpr std::size_t kNumQuantities = 18;
+inline constexpr std::array<std::string_view, kNumQuantities> kBridgeQuantities = {
     "gap",        "volume",     "force",       "delta1_deg",  "delta2_deg",  "neck_radius",
     "area",       "energy",     "mu_Vw_ax",    "mu_Ssw_ax",   "mu_Ssw_tr",   "mu_Saw_ax",
     "mu_Saw_tr",  "mu_Gamma_ax", "mu_Gamma_tr", "dforce_ds",   "dvolume_ds", "identity_residual"};
+// Index of each quantity in kBridgeQuantities (and in the in-memory TableData).
+enum Quantity : int {
+  kGap = 0, kVolume, kForce, kDelta1, kDelta2, kNeckRadius, kArea, kEnergy, kMuVwAx, kMuSswAx,
+  kMuSswTr, kMuSawAx, kMuSawTr, kMuGammaAx, kMuGammaTr, kDForceDs, kDVolumeDs, kIdentityResidual
+};
+// "units" attribute of each /bridge/ dataset, in the order above.
+inline constexpr std::array<std::string_view, kNumQuantities> kUnits = {
+    "R2",     "R2^3",   "2 pi gamma R2", "deg",  "deg",  "R2",
+    "R2^2",   "gamma R2^2", "R2^3", "R2^3", "R2^3", "R2^2",
+    "R2^2",   "R2^2",   "R2^2",   "2 pi gamma R2", "R2^3", "1"};
+inline constexpr std::string_view kUnitsUstar = "1";
+inline constexpr std::string_view kUnitsTheta = "deg";
+inline constexpr std::string_view kUnitsRatio = "1";
+inline constexpr std::string_view kUnitsS = "1";
+inline constexpr std::string_view kUnitsCurveGap = "R2";
+inline constexpr std::string_view kUnitsStatus = "1";
+inline constexpr std::string_view kUnitsValid = "1";
 // dforce_ds, dvolume_ds: derivatives along the s axis above (finite at the fold), for Hermite lookup.
 // "valid" (uint8, same shape): 1 where the bridge was solved; a 0 point is never used by the lookup.
 inline constexpr std::string_view kBridgeValid = "/bridge/valid";

@@ -1,0 +1,5 @@
+# Table lookup: speed (Google Benchmark) and accuracy against the direct solve.
+add_executable(bench_lookup bench_lookup.cpp)
+target_link_libraries(bench_lookup PRIVATE munsat_tablegen benchmark::benchmark)
+add_executable(lookup_accuracy lookup_accuracy.cpp closed_forms.hpp)
+target_link_libraries(lookup_accuracy PRIVATE munsat_tablegen)

@@ -1,0 +1,46 @@
+#pragma once
+// Small RAII and attribute helpers over the HDF5 C API, shared by the table reader (common)
+// and writer (tablegen). Internal to the table code.
+#include <hdf5.h>
+
+#include <string>
+#include <utility>
+
+namespace munsat::h5 {
+
+// Owns one HDF5 identifier and closes it with the right H5?close.
+class Handle {
+ public:
+  Handle() = default;
+  explicit Handle(hid_t id) : id_(id) {}
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  Handle(Handle&& o) noexcept : id_(std::exchange(o.id_, -1)) {}
+  Handle& operator=(Handle&& o) noexcept {
+    if (this != &o) {
+      reset();
+      id_ = std::exchange(o.id_, -1);
+    }
+    return *this;
+  }
+  ~Handle() { reset(); }
+  hid_t get() const { return id_; }
+  bool ok() const { return id_ >= 0; }
+  void reset();
+
+ private:
+  hid_t id_ = -1;
+};
+
+// Turns off HDF5's automatic error-stack printing (we report errors ourselves).
+void silence_errors();
+
+void write_string_attribute(hid_t obj, const std::string& name, const std::string& value);
+void write_double_attribute(hid_t obj, const std::string& name, double value);
+void write_int_attribute(hid_t obj, const std::string& name, int value);
+// Return false when the attribute is missing or of the wrong class.
+bool read_string_attribute(hid_t obj, const std::string& name, std::string& value);
+bool read_double_attribute(hid_t obj, const std::string& name, double& value);
+bool read_int_attribute(hid_t obj, const std::string& name, int& value);
+
+}  // namespace munsat::h5

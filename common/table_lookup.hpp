@@ -1,0 +1,199 @@
+#pragma once
+// Capillary-table lookup for a DEM hot loop (issue 3).
+//
+// Three levels, each built once from the one above:
+//   TableSlice  - the table interpolated to the scene's contact angle theta and restricted to the
+//                 u* and r ranges the scene can produce: arrays [n_u, n_r, n_gap]. Built from a
+//                 hyperslab of the file (only the theta stencil and the needed u*, r index
+//                 ranges are read). Out-of-table requests fail here (InputError saying which range
+//                 to add to the spec); nothing later extrapolates.
+//   PairCurve   - one (r, u*) pair class: the slice collapsed along u* and r to a 1-D curve in
+//                 s = sqrt((d_rupt - d)/(d_rupt - d_min)), as cubic segments (Hermite with the
+//                 table's s-derivatives, or linear), for F* and V*; plus the u*, r stencils for
+//                 every other quantity (properties(), for output).
+//   PairBridge  - per wet pair, built at bridge formation: a pointer to its PairCurve and the
+//                 pair's scales (R2, d_rupt in metres, 2 pi gamma R2). Each step costs one sqrt
+//                 and one cubic (force_star).
+// Interpolation coordinates: theta in degrees, log u*, log r, and s (uniform); interpolated
+// values: log d_rupt, log F*, log V* (all > 0; near-linear in log u*), the rest as they are.
+// "cubic" is the
+// 4-point Lagrange cubic per axis in theta, log u*, log r, and cubic Hermite in s using
+// dforce_ds / dvolume_ds (4-point Lagrange in s for the other quantities); "linear" is
+// multilinear in the same coordinates.
+//
+// Gap conventions (documented results, never extrapolation):
+//   gap >= d_rupt           : no bridge (ruptured() is true; force_star returns the value at rupture)
+//   0 <= gap < d_rupt       : the stable bridge at that gap
+//   gap < 0 (overlap)       : evaluated at contact (gap = 0), as YADE does
+//   gap < d_min (curve ends above contact, large r and small u*): evaluated at d_min, the
+//                             smallest gap with a stable bridge (the table's last node)
+#include <cmath>
+#include <cstddef>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "common/bridge_properties.hpp"
+#include "common/interpolation.hpp"
+#include "common/table_data.hpp"
+
+namespace munsat {
+
+class TableFile;
+class TableSlice;
+
+struct SliceRequest {
+  double theta_deg = 0.0;
+  double ustar_min = 1.0, ustar_max = 1.0;  // u* range the scene produces
+  double r_min = 1.0, r_max = 1.0;          // r range the scene produces
+  interp::Method method = interp::Method::kCubic;
+};
+
+// The 1-D curve in s of one (r, u*) pair class.
+struct PairCurve {
+  double r = 1.0, ustar = 0.0, theta_deg = 0.0;
+  double rupture_gap = 0.0;  // d_rupt / R2 (interpolated)
+  double min_gap = 0.0;      // d_min / R2 (interpolated)
+  double inv_range = 0.0;    // 1 / (d_rupt - d_min)
+  double x_max = 1.0;        // largest s^2 used: 1, or the s^2 of contact when d_min < 0
+  double n_seg = 1.0;        // number of s segments (n_gap - 1), as a double
+  int last_seg = 0;          // n_seg - 1
+  std::vector<interp::Cubic> force, volume;  // one per s segment
+  interp::Stencil stencil_u, stencil_r;      // into the slice, for properties()
+  std::shared_ptr<const TableSlice> slice;   // keeps the slice alive for properties()
+
+  // Segment index and local coordinate for a dimensionless gap.
+  void locate(double gap_star, int& seg, double& t) const {
+    double x = (rupture_gap - gap_star) * inv_range;
+    x = x < 0.0 ? 0.0 : (x > x_max ? x_max : x);
+    const double u = std::sqrt(x) * n_seg;
+    seg = static_cast<int>(u);
+    seg = seg > last_seg ? last_seg : seg;
+    t = u - seg;
+  }
+  bool ruptured(double gap_star) const { return gap_star >= rupture_gap; }
+  double force_star(double gap_star) const {
+    int i;
+    double t;
+    locate(gap_star, i, t);
+    return force[static_cast<std::size_t>(i)](t);
+  }
+  void force_volume_star(double gap_star, double& f, double& v) const {
+    int i;
+    double t;
+    locate(gap_star, i, t);
+    f = force[static_cast<std::size_t>(i)](t);
+    v = volume[static_cast<std::size_t>(i)](t);
+  }
+  double volume_star(double gap_star) const {
+    int i;
+    double t;
+    locate(gap_star, i, t);
+    return volume[static_cast<std::size_t>(i)](t);
+  }
+  // Every quantity of the table at this gap (dimensionless; gap conventions above). For a gap
+  // beyond rupture it returns the bridge at rupture: check ruptured() first.
+  BridgeProperties properties(double gap_star) const;
+};
+
+class TableSlice : public std::enable_shared_from_this<TableSlice> {
+ public:
+  // Reads the needed hyperslab of the file and interpolates to theta.
+  static std::shared_ptr<const TableSlice> load(const TableFile& file, const SliceRequest& req);
+  static std::shared_ptr<const TableSlice> load(const std::string& path, const SliceRequest& req);
+  // From a table (or block) already in memory.
+  static std::shared_ptr<const TableSlice> from_data(const TableData& t, const SliceRequest& req);
+
+  // The curve of one pair class; r and u* must lie in the request's ranges (InputError otherwise).
+  std::shared_ptr<const PairCurve> curve(double r, double ustar) const;
+
+  const SliceRequest& request() const { return req_; }
+  const std::vector<double>& ustar() const { return ustar_; }
+  const std::vector<double>& r() const { return r_; }
+  std::size_t n_gap() const { return n_gap_; }
+  // Slice value of quantity q at (iu, ir, j) and the per-curve values at (iu, ir). F*, V* are
+  // held as log F*, log V*, and dforce_ds, dvolume_ds as d log F*/ds, d log V*/ds.
+  double value(int q, std::size_t iu, std::size_t ir, std::size_t j) const {
+    return q_[static_cast<std::size_t>(q)][(iu * r_.size() + ir) * n_gap_ + j];
+  }
+  double rupture_gap(std::size_t iu, std::size_t ir) const { return std::exp(rupture_[iu * r_.size() + ir]); }
+  double min_gap(std::size_t iu, std::size_t ir) const { return min_gap_[iu * r_.size() + ir]; }
+  const TableMetadata& metadata() const { return meta_; }
+
+ private:
+  TableSlice() = default;
+  SliceRequest req_;
+  TableMetadata meta_;
+  std::vector<double> ustar_, r_, log_u_, log_r_;
+  std::size_t n_gap_ = 0;
+  std::vector<double> rupture_, min_gap_;  // [n_u, n_r]: log(d_rupt) (interpolated in log), d_min
+  std::array<std::vector<double>, table_schema::kNumQuantities> q_;  // [n_u, n_r, n_gap]
+  friend struct SliceBuilder;
+};
+
+// Which index box of the file a request needs (throws InputError naming the range to add).
+struct IndexBox {
+  std::size_t iu0 = 0, nu = 0, it0 = 0, nt = 0, ir0 = 0, nr = 0;
+};
+IndexBox needed_box(const TableData& header, const SliceRequest& req);
+
+// One wet pair, physical units outside, dimensionless curve inside.
+class PairBridge {
+ public:
+  PairBridge() = default;
+  PairBridge(std::shared_ptr<const PairCurve> c, double larger_radius_m, double surface_tension)
+      : keep_(std::move(c)), curve_(keep_.get()), inv_r2_(1.0 / larger_radius_m), r2_(larger_radius_m),
+        force_scale_(2.0 * 3.14159265358979323846 * surface_tension * larger_radius_m),
+        rupture_gap_m_(curve_->rupture_gap * larger_radius_m) {}
+  bool ruptured(double gap_m) const { return gap_m >= rupture_gap_m_; }
+  double rupture_gap_m() const { return rupture_gap_m_; }
+  double force_star(double gap_star) const { return curve_->force_star(gap_star); }
+  double force_newton(double gap_m) const { return force_scale_ * curve_->force_star(gap_m * inv_r2_); }
+  void force_volume(double gap_m, double& force_n, double& volume_m3) const {
+    double f, v;
+    curve_->force_volume_star(gap_m * inv_r2_, f, v);
+    force_n = force_scale_ * f;
+    volume_m3 = v * r2_ * r2_ * r2_;
+  }
+  BridgeProperties properties(double gap_m) const { return curve_->properties(gap_m * inv_r2_); }
+  const PairCurve& curve() const { return *curve_; }
+  double larger_radius_m() const { return r2_; }
+
+ private:
+  std::shared_ptr<const PairCurve> keep_;
+  const PairCurve* curve_ = nullptr;
+  double inv_r2_ = 0, r2_ = 0, force_scale_ = 0, rupture_gap_m_ = 0;
+};
+
+// A wet scene: one material (gamma, theta), one capillary pressure at a time, radii in
+// [radius_min, radius_max]. pair() caches one PairCurve per (R1, R2) class (thread-safe).
+// set_capillary_pressure() rebuilds the slice (and clears the cache); pairs made before keep
+// their old curve, so re-create them after a change of u_c.
+class SceneLookup {
+ public:
+  struct Scene {
+    double surface_tension = 0.073;   // N/m
+    double theta_deg = 0.0;
+    double capillary_pressure = 0.0;  // u_c, Pa, > 0
+    double radius_min = 0.0, radius_max = 0.0;  // m
+    interp::Method method = interp::Method::kCubic;
+  };
+  SceneLookup(std::string table_path, const Scene& scene);
+  void set_capillary_pressure(double u_c);
+  PairBridge pair(double radius_a_m, double radius_b_m) const;
+  const TableSlice& slice() const { return *slice_; }
+  const Scene& scene() const { return scene_; }
+
+ private:
+  void rebuild();
+  std::string path_;
+  Scene scene_;
+  std::shared_ptr<const TableSlice> slice_;
+  mutable std::mutex mutex_;
+  mutable std::map<std::pair<double, double>, std::shared_ptr<const PairCurve>> cache_;
+};
+
+}  // namespace munsat

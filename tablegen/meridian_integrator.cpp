@@ -93,6 +93,10 @@ struct MeridianIntegrator::Impl {
     abs_tol = check_pointer(N_VNew_Serial(kStates, context), "N_VNew_Serial");
     quad = check_pointer(N_VNew_Serial(kQuadratures, context), "N_VNew_Serial");
     quad_abs_tol = check_pointer(N_VNew_Serial(kQuadratures, context), "N_VNew_Serial");
+    // Fused vector operations (N_VLinearCombination, N_VScaleAddMulti, ...) cut the per-step call
+    // overhead of the Nordsieck-array updates; CVODES clones its work vectors from these two.
+    check_flag(N_VEnableFusedOps_Serial(y, SUNTRUE), "N_VEnableFusedOps_Serial", "");
+    check_flag(N_VEnableFusedOps_Serial(quad, SUNTRUE), "N_VEnableFusedOps_Serial", "");
     N_VConst(1.0, y);
     N_VConst(1e-12, abs_tol);
     N_VConst(0.0, quad);

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <ctime>
 #include <numbers>
 #include <thread>
 #include <tuple>
@@ -238,6 +240,43 @@ TEST(BridgeSolver, OneSolverPerThreadGivesTheSameResults) {
   b.join();
   EXPECT_EQ(sequential, threaded_a);
   EXPECT_EQ(sequential, threaded_b);
+}
+
+}  // namespace
+
+namespace {
+
+// Cost report (not a pass/fail criterion beyond a loose sanity bound): CPU microseconds per solve at
+// each tolerance over stable-branch filling angles spread across the default table's range
+// (r in [1, 10], theta in [0, 60] deg, u* in [1, 5000]).
+// Run: tests/test_bridge_solver --gtest_filter=BridgeSolverCost.*
+TEST(BridgeSolverCost, MicrosecondsPerSolve) {
+  std::vector<std::tuple<double, double, double, double>> cases;  // r, theta, u*, delta1
+  for (double r : {1.0, 2.0, 5.0, 10.0})
+    for (double theta : {0.0, 30.0, 60.0})
+      for (double ustar : {1.0, 30.0, 1000.0, 5000.0}) {
+        const BridgeSolver probe({r, theta, ustar});
+        for (double fraction : {0.3, 0.5, 0.7}) cases.emplace_back(r, theta, ustar, fraction * probe.max_delta1());
+      }
+  for (double tol : {1e-6, 1e-8, 1e-10, 1e-11, 1e-12}) {
+    double cpu_seconds = 0.0;
+    long solves = 0, steps = 0;
+    for (auto [r, theta, ustar, d1] : cases) {
+      const BridgeSolver solver({r, theta, ustar}, {tol});
+      timespec start{}, stop{};
+      clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &start);
+      constexpr int kRepeat = 20;
+      for (int k = 0; k < kRepeat; ++k) steps += solver.solve(d1 * (1.0 + 1e-9 * k)).steps;
+      clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &stop);
+      cpu_seconds += double(stop.tv_sec - start.tv_sec) + 1e-9 * double(stop.tv_nsec - start.tv_nsec);
+      solves += kRepeat;
+    }
+    const double us = 1e6 * cpu_seconds / double(solves);
+    std::printf("rel_tol %.0e: %.1f us per solve (CPU), %.1f CVODES steps per solve\n", tol, us,
+                double(steps) / double(solves));
+    RecordProperty("us_per_solve_" + std::to_string(tol), std::to_string(us));
+    EXPECT_LT(us, 5000.0);
+  }
 }
 
 }  // namespace

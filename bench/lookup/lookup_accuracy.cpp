@@ -8,7 +8,8 @@
 //
 // Sampling: theta uniform, log u* and log r uniform in the box (10 % of samples pinned to each
 // end of the u* and r ranges); per family: the gap at contact (or d_min), one within 1 % of the
-// direct d_rupt, one within 1e-3 of it, and the rest uniform in [0, d_rupt).
+// direct d_rupt, one within 0.1 % of it, and the rest uniform in [0, d_rupt). Statistics are
+// given over all points and per band (uniform_and_contact, last_1pct, last_0.1pct).
 #include <omp.h>
 
 #include <algorithm>
@@ -34,7 +35,7 @@ namespace {
 struct Sample {
   double theta, ustar, r, gap;
   double force, volume;  // direct
-  bool near_rupture = false;
+  int band = 0;  // 0: uniform / contact, 1: last 1 % before rupture, 2: last 0.1 %
 };
 
 struct Stats {
@@ -125,16 +126,16 @@ int main(int argc, char** argv) {
       const double dr = fam.rupture_gap(), dm = fam.min_gap();
       for (std::size_t k = 0; k < gaps; ++k) {
         double g;
-        bool nr = false;
+        int band = 0;
         if (k == 0) g = dm;
-        else if (k == 1) { g = dr * (1.0 - 0.01 * f.u[k]); nr = true; }
-        else if (k == 2) { g = dr * (1.0 - 1e-3 * f.u[k]); nr = true; }
+        else if (k == 1) { g = dr * (1.0 - 0.01 * f.u[k]); band = 1; }
+        else if (k == 2) { g = dr * (1.0 - 1e-3 * f.u[k]); band = 2; }
         else g = dm + (dr - dm) * f.u[k];
         const auto t0 = std::chrono::steady_clock::now();
         auto b = fam.stable_at_gap(g);
         t_direct[i] += std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
         if (!b) continue;
-        per[i].push_back({f.theta, f.ustar, f.r, g, b->force, b->volume, nr});
+        per[i].push_back({f.theta, f.ustar, f.r, g, b->force, b->volume, band});
       }
     }
     std::vector<Sample> samples;
@@ -153,7 +154,7 @@ int main(int argc, char** argv) {
     out["direct_ns_per_eval"] = direct_ns;
 
     for (auto m : {interp::Method::kLinear, interp::Method::kCubic}) {
-      Stats st, st_rupt;
+      Stats st, st_rupt, st_rupt01, st_body;
       std::vector<std::shared_ptr<const PairCurve>> curves;
       std::vector<double> gs;
       for (const auto& s : samples) {
@@ -167,7 +168,9 @@ int main(int argc, char** argv) {
         double f, v;
         c->force_volume_star(s.gap, f, v);
         st.add(s, f, v);
-        if (s.near_rupture) st_rupt.add(s, f, v);
+        if (s.band == 1) st_rupt.add(s, f, v);
+        if (s.band == 2) st_rupt01.add(s, f, v);
+        if (s.band == 0) st_body.add(s, f, v);
         curves.push_back(c);
         gs.push_back(s.gap);
       }
@@ -180,7 +183,9 @@ int main(int argc, char** argv) {
         return raw[c]->force_star(gs[c] * (0.999 - 1e-4 * double(i / nc % 8)));
       }, nc * reps);
       nlohmann::json j = st.json();
-      j["near_rupture"] = st_rupt.json();
+      j["last_1pct"] = st_rupt.json();
+      j["last_0.1pct"] = st_rupt01.json();
+      j["uniform_and_contact"] = st_body.json();
       j["ns_per_eval"] = ns;
       out[interp::method_name(m)] = j;
     }

@@ -36,8 +36,13 @@ struct BridgeParameters {
 
 // A single accuracy knob: the CVODES relative tolerance (absolute tolerances derive from it and
 // from the magnitudes of each integral) and the stopping tolerances of the family's root finders.
-// The default reaches relative 1e-8 or better in every output across r in [1, 10], theta in
-// [0, 60] deg, u* in [0.5, 5000] (tests/test_bridge_solver.cpp against tests/reference_meridian.hpp).
+// The global error of the variable-order Adams method is ~10-200 x rel_tol (largest at small u*
+// where psi0 nears -90 deg, and in V* = int pi rho^2 dz - caps, which cancels). Default 1e-11:
+// over r in [1, 10], theta in [0, 60] deg, u* in [0.5, 5000], gaps from contact to 0.995 d_rupt
+// the worst relative deviation from tests/reference_meridian.hpp is ~2.5e-9 (at 1e-10 it is
+// ~8e-9, too close to the 1e-8 target); identity residual <= ~1.2e-10 (~1.4e-9 at 1e-10).
+// Cost: ~60 CVODES steps, ~85-100 us CPU per solve at 1e-11 (~50 steps, ~80 us at 1e-10) on the
+// shared 2-core VM (test BridgeSolverCost.MicrosecondsPerSolve prints the numbers).
 struct SolverAccuracy {
   double rel_tol = 1e-11;
 };

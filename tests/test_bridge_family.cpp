@@ -70,8 +70,12 @@ TEST(BridgeFamily, RuptureAgreesWithGoldenSectionReference) {
 // stable branch from contact up to 0.5 % short of rupture, at the default tolerance, against the
 // reference's own fold and bisection on its own d*(delta1).
 TEST(BridgeFamily, StableBranchAgreesWithReferenceAtGivenGaps) {
+  auto cases = kSpread;
+  for (double r : {1.0, 2.5, 10.0})
+    for (double theta : {0.0, 30.0, 60.0})
+      for (double ustar : {0.5, 50.0, 5000.0}) cases.emplace_back(r, theta, ustar);
   double worst = 0.0;
-  for (auto [r, theta, ustar] : kSpread) {
+  for (auto [r, theta, ustar] : cases) {
     const BridgeFamily family({r, theta, ustar});
     const munsat::reference::ReferenceFamily ref(r, theta, ustar);
     const double d1_rupt_ref = ref.rupture_delta1(family.solver().max_delta1());

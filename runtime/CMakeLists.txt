@@ -1,10 +1,10 @@
 # munsat_runtime: the dry DEM core (engine, scene, stages, output); munsat-run: its CLI.
-add_library(munsat_runtime STATIC engine.cpp scene.cpp runner.cpp)
+add_library(munsat_runtime STATIC engine.cpp scene.cpp runner.cpp cli.cpp)
 target_link_libraries(munsat_runtime PUBLIC munsat_common Eigen3::Eigen fmt::fmt tomlplusplus::tomlplusplus
-  OpenMP::OpenMP_CXX)
+  OpenMP::OpenMP_CXX CLI11::CLI11)
 target_include_directories(munsat_runtime PUBLIC ${MUNSAT_SOURCE_ROOT})
-# The hot loops: -O3 for this library in optimised builds (the project default is -O2 for Release? keep -O3).
+# The hot loops: -O3 in Release (CMake's default Release flags are already -O3; kept explicit).
 target_compile_options(munsat_runtime PRIVATE $<$<CONFIG:Release>:-O3>)
 
 add_executable(munsat-run main.cpp)
-target_link_libraries(munsat-run PRIVATE munsat_runtime CLI11::CLI11)
+target_link_libraries(munsat-run PRIVATE munsat_runtime)

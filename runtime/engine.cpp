@@ -166,7 +166,7 @@ void Engine::build_list() {
   std::vector<std::vector<Cand>> chunks(kChunks);
   const Mat3 Hc = H;
   const double gap = par.gap;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > 2000)
   for (int c = 0; c < kChunks; ++c) {
     const std::size_t b0 = n * c / kChunks, b1 = n * (c + 1) / kChunks;
     auto& out = chunks[c];
@@ -292,7 +292,7 @@ void Engine::force_kernel(const Model& mdl) {
   std::vector<std::array<double, 9>> chunk_t(Stress ? kChunks : 0);
   const auto& tang = mdl.tangential;
 
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (np > 4000)
   for (int ch = 0; ch < kChunks; ++ch) {
     const std::size_t b0 = np * ch / kChunks, b1 = np * (ch + 1) / kChunks;
     double acc[16] = {0};
@@ -396,7 +396,7 @@ void Engine::gather() {
   double* __restrict Tx = p.t[0].data(); double* __restrict Ty = p.t[1].data(); double* __restrict Tz = p.t[2].data();
   const bool want = want_sums_;
   std::array<double, kChunks> acc{};
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > 1000)
   for (int ch = 0; ch < kChunks; ++ch) {
     const std::size_t b0 = n * ch / kChunks, b1 = n * (ch + 1) / kChunks;
     double a = 0.0;
@@ -437,48 +437,58 @@ void Engine::integrate() {
   const std::size_t n = p.size();
   const Mat3 Hn = (Mat3::Identity() + L * dt) * H;
   const Mat3 Hi = Hn.inverse();
-  const double dtl = dt, damp = par.damping;
+  const double i00 = Hi(0, 0) * dt, i01 = Hi(0, 1) * dt, i02 = Hi(0, 2) * dt, i10 = Hi(1, 0) * dt,
+               i11 = Hi(1, 1) * dt, i12 = Hi(1, 2) * dt, i20 = Hi(2, 0) * dt, i21 = Hi(2, 1) * dt,
+               i22 = Hi(2, 2) * dt;
+  const double n00 = Hn(0, 0), n01 = Hn(0, 1), n02 = Hn(0, 2), n10 = Hn(1, 0), n11 = Hn(1, 1), n12 = Hn(1, 2),
+               n20 = Hn(2, 0), n21 = Hn(2, 1), n22 = Hn(2, 2);
+  const double dtl = dt, damp = par.damping, hdt = 0.5 * dt;
+  double* __restrict V[3] = {p.v[0].data(), p.v[1].data(), p.v[2].data()};
+  double* __restrict W[3] = {p.w[0].data(), p.w[1].data(), p.w[2].data()};
+  double* __restrict S[3] = {p.s[0].data(), p.s[1].data(), p.s[2].data()};
+  const double* __restrict F[3] = {p.f[0].data(), p.f[1].data(), p.f[2].data()};
+  const double* __restrict T[3] = {p.t[0].data(), p.t[1].data(), p.t[2].data()};
+  const double* __restrict R[3] = {p.sref[0].data(), p.sref[1].data(), p.sref[2].data()};
+  double* __restrict Q[4] = {p.q[0].data(), p.q[1].data(), p.q[2].data(), p.q[3].data()};
+  const double* __restrict IM = p.inv_m.data();
+  const double* __restrict II = p.inv_I.data();
   double maxd2 = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : maxd2)
+#pragma omp parallel for schedule(static) reduction(max : maxd2) if (n > 1000)
   for (std::size_t i = 0; i < n; ++i) {
-    double vv[3];
+    double vv[3], ww[3];
+    const double im = IM[i], ii = II[i];
     for (int d = 0; d < 3; ++d) {
-      const double F = p.f[d][i];
-      double a = F * p.inv_m[i];
-      if (damp != 0.0) a *= 1.0 - damp * sgn(F * (p.v[d][i] + 0.5 * dtl * a));
-      p.v[d][i] += dtl * a;
-      vv[d] = p.v[d][i];
-      const double T = p.t[d][i];
-      double al = T * p.inv_I[i];
-      if (damp != 0.0) al *= 1.0 - damp * sgn(T * (p.w[d][i] + 0.5 * dtl * al));
-      p.w[d][i] += dtl * al;
+      const double f = F[d][i];
+      double a = f * im;
+      const double v = V[d][i];
+      a *= 1.0 - damp * sgn(f * (v + hdt * a));
+      vv[d] = v + dtl * a;
+      V[d][i] = vv[d];
+      const double t = T[d][i];
+      double al = t * ii;
+      const double w = W[d][i];
+      al *= 1.0 - damp * sgn(t * (w + hdt * al));
+      ww[d] = w + dtl * al;
+      W[d][i] = ww[d];
     }
-    double dsv[3];
-    for (int d = 0; d < 3; ++d) {
-      dsv[d] = (Hi(d, 0) * vv[0] + Hi(d, 1) * vv[1] + Hi(d, 2) * vv[2]) * dtl;
-      p.s[d][i] += dsv[d];
-    }
-    double ds[3] = {p.s[0][i] - p.sref[0][i], p.s[1][i] - p.sref[1][i], p.s[2][i] - p.sref[2][i]};
-    double d2 = 0.0;
-    for (int d = 0; d < 3; ++d) {
-      const double x = Hn(d, 0) * ds[0] + Hn(d, 1) * ds[1] + Hn(d, 2) * ds[2];
-      d2 += x * x;
-    }
-    maxd2 = std::max(maxd2, d2);
-    // orientation: q <- dq(w dt) q
-    const double wxx = p.w[0][i], wyy = p.w[1][i], wzz = p.w[2][i];
-    const double wn = std::sqrt(wxx * wxx + wyy * wyy + wzz * wzz);
-    if (wn > 0.0) {
-      const double half = 0.5 * wn * dtl, sh = std::sin(half) / wn, c = std::cos(half);
-      const double bw = c, bx = sh * wxx, by = sh * wyy, bz = sh * wzz;
-      const double aw = p.q[0][i], ax = p.q[1][i], ay = p.q[2][i], az = p.q[3][i];
-      double qw = bw * aw - bx * ax - by * ay - bz * az;
-      double qx = bw * ax + bx * aw + by * az - bz * ay;
-      double qy = bw * ay - bx * az + by * aw + bz * ax;
-      double qz = bw * az + bx * ay - by * ax + bz * aw;
-      const double qn = 1.0 / std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
-      p.q[0][i] = qw * qn; p.q[1][i] = qx * qn; p.q[2][i] = qy * qn; p.q[3][i] = qz * qn;
-    }
+    const double s0 = S[0][i] + i00 * vv[0] + i01 * vv[1] + i02 * vv[2];
+    const double s1 = S[1][i] + i10 * vv[0] + i11 * vv[1] + i12 * vv[2];
+    const double s2 = S[2][i] + i20 * vv[0] + i21 * vv[1] + i22 * vv[2];
+    S[0][i] = s0; S[1][i] = s1; S[2][i] = s2;
+    const double d0 = s0 - R[0][i], d1 = s1 - R[1][i], d2_ = s2 - R[2][i];
+    const double x0 = n00 * d0 + n01 * d1 + n02 * d2_, x1 = n10 * d0 + n11 * d1 + n12 * d2_,
+                 x2 = n20 * d0 + n21 * d1 + n22 * d2_;
+    maxd2 = std::max(maxd2, x0 * x0 + x1 * x1 + x2 * x2);
+    // orientation (not used by the force law, kept for output/restart): first-order quaternion
+    // update q += dt/2 (0, w) q, renormalised by one Newton step of 1/sqrt (|q| stays 1 to O(dt^4 w^4))
+    const double aw = Q[0][i], ax = Q[1][i], ay = Q[2][i], az = Q[3][i];
+    const double bx = hdt * ww[0], by = hdt * ww[1], bz = hdt * ww[2];
+    const double qw = aw - bx * ax - by * ay - bz * az;
+    const double qx = ax + bx * aw + by * az - bz * ay;
+    const double qy = ay - bx * az + by * aw + bz * ax;
+    const double qz = az + bx * ay - by * ax + bz * aw;
+    const double qn = 0.5 * (3.0 - (qw * qw + qx * qx + qy * qy + qz * qz));
+    Q[0][i] = qw * qn; Q[1][i] = qx * qn; Q[2][i] = qy * qn; Q[3][i] = qz * qn;
   }
   H = Hn;
   max_disp = std::sqrt(maxd2);

@@ -90,9 +90,13 @@ Runner::Runner(Scene scene, RunOptions o) : sc(std::move(scene)), opt(std::move(
 void Runner::init_particles() {
   eng.H = Mat3::Zero();
   for (int d = 0; d < 3; ++d) eng.H(d, d) = sc.cell_size[d];
+  if (!sc.file.empty())
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) eng.H(a, b) = sc.cell_matrix[3 * a + b];
+  const Mat3 Hi = eng.H.inverse();
   for (std::size_t k = 0; k < sc.positions.size(); ++k) {
     const auto& P = sc.positions[k];
-    Vec3 s(P[0] / sc.cell_size[0], P[1] / sc.cell_size[1], P[2] / sc.cell_size[2]);
+    const Vec3 s = Hi * Vec3(P[0], P[1], P[2]);
     eng.p.add(s, P[3], sc.density, static_cast<std::int64_t>(k));
   }
   eng.need_build = true;
@@ -186,6 +190,8 @@ void Runner::start_stage() {
   }
   if (!is_servo(s)) eng.L.setZero();
   eng.update_dt();
+  stage_wall0_ = wall_now();
+  stage_step0_ = eng.step;
   if (!opt.quiet) fmt::print("stage {} {}: start at step {}, dt {:.4g} s\n", st.index, s.type, eng.step, eng.dt);
 }
 
@@ -513,6 +519,22 @@ void Runner::write_vtk() {
   }
 }
 
+void Runner::export_packing(const std::string& path) const {
+  std::ofstream o(path);
+  if (!o) throw InputError("--export-packing", path, "a writable path");
+  o << "# munsat-run packing: line 2 = cell matrix H (row-major, columns = edge vectors, m); then x y z r (m)\n";
+  o << fmt::format("{:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", eng.H(0, 0), eng.H(0, 1),
+                   eng.H(0, 2), eng.H(1, 0), eng.H(1, 1), eng.H(1, 2), eng.H(2, 0), eng.H(2, 1), eng.H(2, 2));
+  std::vector<std::size_t> order(eng.p.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[static_cast<std::size_t>(eng.p.id[k])] = k;
+  for (std::size_t k : order) {
+    Vec3 s(eng.p.s[0][k], eng.p.s[1][k], eng.p.s[2][k]);
+    for (int d = 0; d < 3; ++d) s[d] -= std::floor(s[d]);
+    const Vec3 x = eng.H * s;
+    o << fmt::format("{:.17g} {:.17g} {:.17g} {:.17g}\n", x[0], x[1], x[2], eng.p.r[k]);
+  }
+}
+
 int Runner::run() {
   const int threads = opt.threads > 0 ? opt.threads : static_cast<int>(sc.threads);
   if (threads > 0) omp_set_num_threads(threads);
@@ -555,10 +577,15 @@ int Runner::run() {
       Measure m = measure();
       if (!meas) write_row(m);
       stage_ends_.push_back(m);
-      if (!opt.quiet)
+      if (!opt.quiet) {
+        const double sw = wall_now() - stage_wall0_;
+        const double ssteps = static_cast<double>(eng.step - stage_step0_);
         fmt::print("stage {} {}: done at step {} (t = {:.4g} s): p {:.3f} kPa, q {:.3f} kPa, porosity {:.4f}, "
-                   "coordination {:.3f} (mechanical {:.3f}), unbalanced {:.3g}\n",
-                   st.index, s->type, eng.step, eng.time, m.p / 1e3, m.q / 1e3, m.porosity, m.z, m.z_mech, m.unbalanced);
+                   "coordination {:.3f} (mechanical {:.3f}), unbalanced {:.3g}; wall {:.3f} s, {:.1f} steps/s, "
+                   "{} contacts\n",
+                   st.index, s->type, eng.step, eng.time, m.p / 1e3, m.q / 1e3, m.porosity, m.z, m.z_mech, m.unbalanced,
+                   sw, sw > 0 ? ssteps / sw : 0.0, m.n_contacts);
+      }
       ++st.index;
       st.started = false;
       if (st.index >= static_cast<int>(sc.stages.size())) { st.finished_all = true; ended = true; break; }
@@ -574,6 +601,7 @@ int Runner::run() {
   }
   if (sc.vtk_every > 0) write_vtk();
   write_checkpoint(ck);
+  if (!opt.export_packing.empty()) export_packing(opt.export_packing);
   if (!opt.quiet && !stage_ends_.empty()) {
     const Measure& m = stage_ends_.back();
     const double wall = wall_now() - wall0_;

@@ -18,6 +18,7 @@ struct RunOptions {
   std::int64_t stop_after = -1;    // stop (with a checkpoint) when the global step reaches this
   bool quiet = false;              // no progress / summary on stdout
   std::string checkpoint_override; // write checkpoints here instead of output.checkpoint
+  std::string export_packing;      // write the final packing as text (cell + x y z r) here
 };
 
 // One row of measurements (also the final summary).
@@ -74,6 +75,7 @@ class Runner {
   void write_checkpoint(const std::string& path) const;
   std::string checkpoint_path() const;
   void write_vtk();
+  void export_packing(const std::string& path) const;
   const std::vector<Measure>& stage_ends() const { return stage_ends_; }
 
  private:
@@ -89,7 +91,8 @@ class Runner {
   std::unique_ptr<std::ofstream> csv_;
   bool csv_header_needed_ = true;
   bool resumed_ = false;
-  double wall0_ = 0.0, last_progress_ = 0.0;
+  double wall0_ = 0.0, last_progress_ = 0.0, stage_wall0_ = 0.0;
+  std::int64_t stage_step0_ = 0;
   std::int64_t step_at_progress_ = 0;
   std::vector<Measure> stage_ends_;
 };

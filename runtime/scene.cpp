@@ -250,7 +250,24 @@ Scene parse_scene(const std::string& text, const std::string& source,
         sc.positions.push_back(v);
       }
     }
-    r.finish("count, radius_min, radius_max, positions, allow_overlap");
+    sc.file = r.str("file", "");
+    if (!sc.file.empty()) {
+      if (!sc.positions.empty()) throw InputError("particles.file", sc.file, "give either particles.file or particles.positions");
+      std::ifstream in(sc.file);
+      if (!in) throw InputError("particles.file", sc.file, "a readable packing file (munsat-run --export-packing)");
+      std::string line;
+      std::getline(in, line);
+      for (int c = 0; c < 9; ++c)
+        if (!(in >> sc.cell_matrix[c])) throw InputError("particles.file", sc.file, "line 2: the 9 entries of the cell matrix H");
+      std::array<double, 4> v{};
+      while (in >> v[0] >> v[1] >> v[2] >> v[3]) {
+        if (!(v[3] > 0.0)) throw InputError("particles.file", sc.file, "radii must be > 0");
+        sc.positions.push_back(v);
+      }
+      if (sc.positions.empty()) throw InputError("particles.file", sc.file, "at least one 'x y z r' line");
+      for (int c = 0; c < 3; ++c) sc.cell_size[c] = sc.cell_matrix[4 * c];
+    }
+    r.finish("count, radius_min, radius_max, positions, file, allow_overlap");
   }
   {
     Reader r(subtable(root, "cell"), "cell");

@@ -44,6 +44,8 @@ struct Scene {
   double radius_max = 13.125e-6;
   std::vector<std::array<double, 4>> positions;  // explicit [x, y, z, r]
   bool allow_overlap = false;
+  std::string file;                              // packing file (from --export-packing)
+  std::array<double, 9> cell_matrix{};           // H from the packing file (row-major), else zero
   // [cell]
   std::array<double, 3> cell_size{0.0, 0.0, 0.0};
   // [integrator]

@@ -1,0 +1,225 @@
+// Engine physics against independent references: analytic contact time and energy conservation,
+// Coulomb limit, periodic images, Love-Weber stress by hand, exact affine motion.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "runtime/engine.hpp"
+#include "runtime/runner.hpp"
+
+using namespace munsat::runtime;
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+// An engine with an orthogonal cell of edge lengths c and spheres at physical positions x.
+Engine make(const Vec3& c, const std::vector<Vec3>& x, const std::vector<double>& r, double damping = 0.0,
+            double friction_deg = 30.0, double dt = 0.0) {
+  Engine e;
+  EngineParams ep;
+  ep.density = 2650.0;
+  ep.young = 1e8;
+  ep.stiffness_ratio = 0.25;
+  ep.damping = damping;
+  ep.dt_fixed = dt;
+  ep.tan_phi = std::tan(friction_deg * kPi / 180.0);
+  e.set_params(ep);
+  e.H = c.asDiagonal();
+  for (std::size_t k = 0; k < x.size(); ++k)
+    e.p.add(Vec3(x[k][0] / c[0], x[k][1] / c[1], x[k][2] / c[2]), r[k], ep.density, static_cast<std::int64_t>(k));
+  e.update_dt();
+  return e;
+}
+
+std::size_t idx_of(const Engine& e, std::int64_t id) {
+  for (std::size_t k = 0; k < e.p.size(); ++k)
+    if (e.p.id[k] == id) return k;
+  return SIZE_MAX;
+}
+
+double mass(double r) { return 4.0 / 3.0 * kPi * r * r * r * 2650.0; }
+}  // namespace
+
+TEST(RuntimePhysics, HeadOnCollisionConservesEnergyAndMatchesContactTime) {
+  const double r = 1e-3, v0 = 0.05;
+  const double kn = LinearNormal::stiffness(1e8, r, r);  // = E r
+  const double mstar = mass(r) / 2.0;
+  const double tc = kPi * std::sqrt(mstar / kn);
+  const double dt = tc / 2000.0;
+  Engine e = make(Vec3(0.02, 0.02, 0.02), {Vec3(0.008, 0.01, 0.01), Vec3(0.01005, 0.01, 0.01)}, {r, r}, 0.0, 30.0, dt);
+  e.p.v[0][0] = v0;
+  e.p.v[0][1] = -v0;
+  const double ke0 = e.kinetic_energy();
+  std::int64_t steps_in_contact = 0;
+  bool was = false, done = false;
+  for (int s = 0; s < 400000 && !done; ++s) {
+    e.advance();
+    const bool now = e.sums.n_contacts > 0;
+    if (now) ++steps_in_contact;
+    if (was && !now) done = true;
+    was = now;
+  }
+  ASSERT_TRUE(done);
+  const double t_meas = static_cast<double>(steps_in_contact) * dt;
+  EXPECT_NEAR(t_meas, tc, 2.0 * dt);
+  const double ke1 = e.kinetic_energy();
+  EXPECT_NEAR(ke1, ke0, 1e-5 * ke0);
+  // elastic rebound: the velocities are reversed
+  const std::size_t a = idx_of(e, 0), b = idx_of(e, 1);
+  EXPECT_NEAR(e.p.v[0][a], -v0, 1e-5 * v0);
+  EXPECT_NEAR(e.p.v[0][b], v0, 1e-5 * v0);
+}
+
+TEST(RuntimePhysics, SlidingStartsExactlyAtCoulombLimit) {
+  // Two spheres overlapping along x; j spins about z: its contact point slides along -y relative
+  // to i at speed r_j w, the normal and the overlap stay fixed. |F_s| = k_s r w t until tan(phi) F_n.
+  const double r = 1e-3, delta = 2e-6, w = 0.3, phi = 25.0;
+  Engine e = make(Vec3(0.02, 0.02, 0.02), {Vec3(0.008, 0.01, 0.01), Vec3(0.008 + 2 * r - delta, 0.01, 0.01)}, {r, r},
+                  0.0, phi, 1e-6);
+  const std::size_t j = idx_of(e, 1), i = idx_of(e, 0);
+  e.p.w[2][j] = w;
+  const double kn = LinearNormal::stiffness(1e8, r, r);
+  const double ks = 0.25 * kn;
+  const double fn = kn * delta;
+  const double cap = std::tan(phi * kPi / 180.0) * fn;
+  const double inc = ks * r * w * e.dt;
+  const std::int64_t k_slide = static_cast<std::int64_t>(std::ceil(cap / inc));
+  ASSERT_GT(k_slide, 5);
+  for (std::int64_t k = 1; k <= k_slide + 5; ++k) {
+    e.compute_forces();  // kinematic: positions and spins fixed
+    ASSERT_EQ(e.pairs.size(), 1u);
+    const double fsn = std::sqrt(e.pairs.fs[0][0] * e.pairs.fs[0][0] + e.pairs.fs[1][0] * e.pairs.fs[1][0] +
+                                 e.pairs.fs[2][0] * e.pairs.fs[2][0]);
+    const double expect = std::min(static_cast<double>(k) * inc, cap);
+    EXPECT_NEAR(fsn, expect, 1e-12 * cap) << "step " << k;
+    EXPECT_NEAR(e.pairs.fn[0], fn, 1e-9 * fn);
+    // the shear force on j opposes its contact point's motion (-y) -> +y, sign by pair order
+    const double sgn = e.pairs.j[0] == static_cast<std::int32_t>(j) ? 1.0 : -1.0;
+    EXPECT_GT(sgn * e.pairs.fs[1][0], 0.0);
+    if (k < k_slide) {
+      EXPECT_LT(fsn, cap);
+    }
+    // torque on j: arm -(r - delta/2) x (towards i) crossed with F_s = +fsn y  ->  -(r - delta/2) fsn z
+    EXPECT_NEAR(e.p.t[2][j], -(r - delta / 2) * fsn, 1e-12 * cap * r);
+    EXPECT_NEAR(e.p.t[2][i], -(r - delta / 2) * fsn, 1e-12 * cap * r);
+  }
+}
+
+TEST(RuntimePhysics, PairAcrossPeriodicBoundaryInteractsLikeInside) {
+  // The same pair (same relative position, velocities, spins) inside the cell and across its
+  // boundary, in a sheared triclinic cell deforming with a general velocity gradient.
+  const double r = 1e-3;
+  Mat3 H;
+  H << 0.01, 0.003, 0.0, 0.0, 0.01, 0.0, 0.0, 0.0, 0.011;
+  Mat3 L;
+  L << -2.0, 1.0, 0.0, 0.0, 1.0, 0.5, 0.0, 0.0, 1.0;
+  const Vec3 rel(0.0003, 0.0019, 0.0001);  // branch vector, overlap ~ 0.07 mm
+  auto run = [&](const Vec3& s_first, std::vector<Vec3>& fhist, std::vector<double>& fsx) {
+    Engine e;
+    EngineParams ep;
+    ep.damping = 0.2;
+    e.set_params(ep);
+    e.H = H;
+    const Vec3 x1 = H * s_first, x2 = x1 + rel;
+    Vec3 s2 = H.inverse() * x2;
+    for (int d = 0; d < 3; ++d) s2[d] -= std::floor(s2[d]);  // wrap into the cell
+    e.p.add(s_first, r, 2650.0, 0);
+    e.p.add(s2, r * 1.1, 2650.0, 1);
+    e.p.v[0][0] = 0.01; e.p.v[1][1] = -0.02; e.p.w[2][0] = 3.0; e.p.w[0][1] = -2.0;
+    e.L = L;
+    e.update_dt();
+    for (int s = 0; s < 300; ++s) {
+      e.advance();
+      const std::size_t a = idx_of(e, 0);
+      fhist.push_back(Vec3(e.p.f[0][a], e.p.f[1][a], e.p.f[2][a]));
+      fsx.push_back(e.p.t[0][a] + e.p.t[1][a] + e.p.t[2][a]);
+    }
+  };
+  std::vector<Vec3> fa, fb;
+  std::vector<double> ta, tb;
+  run(Vec3(0.4, 0.4, 0.4), fa, ta);    // both inside
+  run(Vec3(0.5, 0.95, 0.97), fb, tb);  // the partner wraps through y (sheared face) and z
+  ASSERT_EQ(fa.size(), fb.size());
+  double fmax = 0.0;
+  for (auto& f : fa) fmax = std::max(fmax, f.norm());
+  ASSERT_GT(fmax, 0.0);
+  for (std::size_t k = 0; k < fa.size(); ++k) {
+    EXPECT_NEAR((fa[k] - fb[k]).norm(), 0.0, 1e-8 * fmax) << "step " << k;
+    EXPECT_NEAR(ta[k], tb[k], 1e-8 * fmax * r);
+  }
+}
+
+TEST(RuntimePhysics, StressEqualsHandComputedLoveWeberSum) {
+  // Three spheres, two contacts, one of them across the periodic boundary; one force pass with
+  // spins so that shear forces exist. Hand sum: sigma = (1/V) sum (F_n n + F_s) (x) l.
+  const Vec3 c(0.006, 0.005, 0.007);
+  const std::vector<double> r = {1e-3, 1.2e-3, 0.9e-3};
+  const std::vector<Vec3> x = {Vec3(0.0015, 0.0025, 0.0035), Vec3(0.0036, 0.0027, 0.0035), Vec3(0.0057, 0.0024, 0.0036)};
+  // contacts: 0-1 (inside, |l| ~ 2.11 mm < 2.2) and 2-0 across x: l = x0 + (6 mm, 0, 0) - x2
+  Engine e = make(c, x, r, 0.0, 30.0, 1e-7);
+  e.p.w[2][idx_of(e, 1)] = 50.0;
+  e.p.w[1][idx_of(e, 2)] = -40.0;
+  e.compute_forces();  // contacts form and take one shear increment from the spins
+  const double dt = e.dt;
+  const std::vector<std::array<int, 2>> cont = {{0, 1}, {2, 0}};
+  const std::vector<Vec3> shift = {Vec3::Zero(), Vec3(c[0], 0, 0)};
+  Mat3 hand = Mat3::Zero();
+  std::vector<Vec3> w = {Vec3::Zero(), Vec3(0, 0, 50.0), Vec3(0, -40.0, 0)};
+  for (std::size_t k = 0; k < cont.size(); ++k) {
+    const int a = cont[k][0], b = cont[k][1];
+    const Vec3 l = x[b] + shift[k] - x[a];
+    const double d = l.norm();
+    const Vec3 n = l / d;
+    const double kn = 2 * 1e8 * r[a] * r[b] / (r[a] + r[b]);
+    const double fn = kn * (r[a] + r[b] - d);
+    // shear: one increment -k_s v_t dt, v = -(r_a w_a + r_b w_b) x n, tangential part
+    const Vec3 v = -(r[a] * w[a] + r[b] * w[b]).cross(n);
+    const Vec3 vt = v - v.dot(n) * n;
+    const Vec3 fs = -0.25 * kn * vt * dt;
+    ASSERT_LT(fs.norm(), std::tan(30.0 * kPi / 180) * fn);
+    hand += (fn * n + fs) * l.transpose();
+  }
+  hand /= c.prod();
+  EXPECT_EQ(e.sums.n_contacts, 2);
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) EXPECT_NEAR(e.sums.sigma(a, b), hand(a, b), 1e-10 * hand.norm()) << a << b;
+  double p = 0, q = 0;
+  p_q(e.sums.sigma, p, q);
+  const double s3 = 0.5 * (hand(1, 1) + hand(2, 2));
+  EXPECT_NEAR(p, (hand(0, 0) + 2 * s3) / 3, 1e-10 * hand.norm());
+  EXPECT_NEAR(q, hand(0, 0) - s3, 1e-10 * hand.norm());
+  EXPECT_GT(p, 0.0);  // compression positive
+}
+
+TEST(RuntimePhysics, PureAffineDeformationMovesParticlesWithTheCell) {
+  std::vector<Vec3> x;
+  std::vector<double> r;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b)
+      for (int c = 0; c < 3; ++c) { x.push_back(Vec3(0.001 + 0.003 * a, 0.0012 + 0.003 * b, 0.0009 + 0.003 * c)); r.push_back(5e-4); }
+  Engine e = make(Vec3(0.009, 0.009, 0.009), x, r, 0.2, 30.0, 1e-6);
+  Mat3 L;
+  L << -30.0, 20.0, 5.0, 0.0, 10.0, -8.0, 4.0, 0.0, 15.0;
+  e.L = L;
+  const Mat3 H0 = e.H;
+  std::vector<Vec3> x0(e.p.size());
+  for (std::size_t k = 0; k < e.p.size(); ++k) x0[k] = e.position(k);
+  Mat3 Hhand = H0;
+  const int n = 5000;
+  for (int s = 0; s < n; ++s) {
+    e.advance();
+    Hhand = (Mat3::Identity() + L * 1e-6) * Hhand;
+  }
+  EXPECT_EQ(e.sums.n_contacts, 0);
+  EXPECT_LT((e.H - Hhand).norm(), 1e-14 * Hhand.norm());
+  const Mat3 F = Hhand * H0.inverse();
+  for (std::size_t k = 0; k < e.p.size(); ++k) {
+    const std::size_t id = static_cast<std::size_t>(e.p.id[k]);
+    Vec3 s(e.p.s[0][k], e.p.s[1][k], e.p.s[2][k]);
+    // the list builds may wrap s by whole cells: compare modulo the lattice
+    Vec3 d = Hhand.inverse() * (F * x0[id]) - s;
+    for (int c = 0; c < 3; ++c) d[c] -= std::round(d[c]);
+    EXPECT_LT((Hhand * d).norm(), 1e-13 * 0.01) << k;
+    EXPECT_EQ(e.p.v[0][k], 0.0);
+  }
+}

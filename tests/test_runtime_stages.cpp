@@ -1,0 +1,169 @@
+// Stage-level behaviour: isotropic compaction reaches its target (checked by an independent
+// Love-Weber sum over the final state), 1 vs 2 threads bitwise identical, resume = uninterrupted.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "runtime/runner.hpp"
+#include "runtime/scene.hpp"
+
+using namespace munsat::runtime;
+namespace fs = std::filesystem;
+
+namespace {
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / "munsat_test_runtime_stages" / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// Runs a scene in directory d (output paths relative to it).
+std::unique_ptr<Runner> run_in(const fs::path& d, const std::string& text, const std::vector<std::string>& sets,
+                               RunOptions opt) {
+  const fs::path old = fs::current_path();
+  fs::current_path(d);
+  opt.quiet = true;
+  auto r = std::make_unique<Runner>(parse_scene(text, "test", sets), opt);
+  r->run();
+  fs::current_path(old);
+  return r;
+}
+
+const std::string kCompact = R"([material]
+friction_deg = 30.0
+[particles]
+count = 300
+[output]
+csv = ""
+checkpoint = ""
+progress_interval = 0
+[[stage]]
+type = "generate"
+porosity = 0.7
+seed = 3
+[[stage]]
+type = "compact"
+p = 20e3
+friction_deg = 10.0
+unbalanced_tol = 0.01
+stress_tol = 0.01
+max_steps = 400000
+)";
+
+// 1500 spheres so that every OpenMP loop runs in parallel (the engine runs small systems serially).
+const std::string kMixed = R"([particles]
+count = 1500
+[output]
+every = 500
+checkpoint = "ck.bin"
+progress_interval = 0
+[[stage]]
+type = "generate"
+porosity = 0.68
+seed = 5
+[[stage]]
+type = "compact"
+p = 20e3
+friction_deg = 0.0
+max_rate = 1500.0
+max_steps = 4000
+[[stage]]
+type = "strain_path"
+R = 0.5
+rate = 50.0
+target = 0.5
+max_steps = 1500
+)";
+}  // namespace
+
+TEST(RuntimeStages, IsotropicCompactionReachesTargetStress) {
+  const fs::path d = fresh_dir("compact");
+  auto r = run_in(d, kCompact, {}, RunOptions{});
+  const Engine& e = r->eng;
+  ASSERT_EQ(r->stage_ends().size(), 1u);
+  EXPECT_LT(r->stage_ends().back().step, 400000) << "ended by max_steps, not by convergence";
+  // independent Love-Weber sum from the final geometry (normal force from the overlap, shear
+  // force from the stored contact history)
+  Mat3 hand = Mat3::Zero();
+  int nc = 0;
+  for (std::size_t k = 0; k < e.pairs.size(); ++k) {
+    const int i = e.pairs.i[k], j = e.pairs.j[k];
+    const Vec3 ds(e.p.s[0][j] - e.p.s[0][i] + e.pairs.shift[0][k], e.p.s[1][j] - e.p.s[1][i] + e.pairs.shift[1][k],
+                  e.p.s[2][j] - e.p.s[2][i] + e.pairs.shift[2][k]);
+    const Vec3 l = e.H * ds;
+    const double ri = e.p.r[i], rj = e.p.r[j];
+    const double delta = ri + rj - l.norm();
+    if (delta <= 0.0) continue;
+    ++nc;
+    const double kn = 2.0 * 1e8 * ri * rj / (ri + rj);
+    const Vec3 f = kn * delta * l.normalized() + Vec3(e.pairs.fs[0][k], e.pairs.fs[1][k], e.pairs.fs[2][k]);
+    hand += f * l.transpose();
+  }
+  hand /= std::abs(e.H.determinant());
+  EXPECT_GT(nc, 300);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(hand(k, k), 20e3, 0.01 * 20e3) << "axis " << k;
+  double p = 0, q = 0;
+  p_q(hand, p, q);
+  EXPECT_NEAR(p, 20e3, 0.01 * 20e3);
+  EXPECT_LT(e.unbalanced, 0.01);
+  EXPECT_LT(r->stage_ends().back().porosity, 0.45);
+}
+
+TEST(RuntimeStages, OneAndTwoThreadsGiveBitwiseIdenticalResults) {
+  const fs::path d1 = fresh_dir("t1"), d2 = fresh_dir("t2");
+  RunOptions o1, o2;
+  o1.threads = 1;
+  o2.threads = 2;
+  auto a = run_in(d1, kMixed, {}, o1);
+  auto b = run_in(d2, kMixed, {}, o2);
+  omp_set_num_threads(2);
+  ASSERT_GT(a->eng.pairs.size(), 4000u);
+  ASSERT_EQ(a->eng.p.size(), b->eng.p.size());
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_EQ(0, std::memcmp(a->eng.p.s[c].data(), b->eng.p.s[c].data(), a->eng.p.size() * sizeof(double)));
+    EXPECT_EQ(0, std::memcmp(a->eng.p.v[c].data(), b->eng.p.v[c].data(), a->eng.p.size() * sizeof(double)));
+    EXPECT_EQ(0, std::memcmp(a->eng.p.w[c].data(), b->eng.p.w[c].data(), a->eng.p.size() * sizeof(double)));
+  }
+  const std::string ca = slurp(d1 / "timeseries.csv"), cb = slurp(d2 / "timeseries.csv");
+  EXPECT_GT(ca.size(), 1000u);
+  EXPECT_EQ(ca, cb);
+  EXPECT_EQ(slurp(d1 / "ck.bin"), slurp(d2 / "ck.bin"));
+}
+
+TEST(RuntimeStages, ResumeEqualsUninterruptedRun) {
+  const fs::path full = fresh_dir("full"), part = fresh_dir("part");
+  RunOptions o;
+  o.threads = 1;  // the thread count is covered by the test above
+  auto a = run_in(full, kMixed, {}, o);
+  // interrupted in the middle of the servo-controlled compaction, then resumed
+  RunOptions os = o;
+  os.stop_after = 3333;
+  auto b = run_in(part, kMixed, {}, os);
+  EXPECT_EQ(b->eng.step, 3333);
+  {
+    const fs::path old = fs::current_path();
+    fs::current_path(part);
+    RunOptions orr = o;
+    orr.quiet = true;
+    auto c = Runner::from_checkpoint("ck.bin", {}, orr);
+    c->run();
+    fs::current_path(old);
+  }
+  const std::string ka = slurp(full / "ck.bin"), kc = slurp(part / "ck.bin");
+  EXPECT_GT(ka.size(), 10000u);
+  EXPECT_EQ(ka, kc) << "final checkpoints differ";
+  EXPECT_EQ(slurp(full / "timeseries.csv"), slurp(part / "timeseries.csv"));
+}

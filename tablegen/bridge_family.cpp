@@ -13,9 +13,12 @@
 namespace munsat::tablegen {
 namespace {
 
-constexpr int kFoldScan = 10;    // delta1_k = max_delta1 (k/kFoldScan)^2, k = 1..kFoldScan
+constexpr int kFoldScan = 10;    // fold grid delta1_k = max_delta1 (k/kFoldScan)^2, k <= kFoldScan
+constexpr int kFoldStart = 4;    // first grid point tried
 constexpr int kBranchScan = 8;   // samples of the stable branch
-constexpr double kFoldDelta1Tol = 1e-13;  // relative, in delta1
+// Relative, in delta1. d* is flat at the fold (error ~ tol^2), and quantities linear in delta1
+// there (V*, F*) are then off by ~1e-11 relative: far below the solver's own error.
+constexpr double kFoldDelta1Tol = 1e-11;
 
 }  // namespace
 
@@ -46,38 +49,37 @@ BridgeFamily::BridgeFamily(BridgeParameters p, SolverAccuracy acc) : solver_(p, 
   const double d1_max = solver_.max_delta1();
   auto slope = [&](double d1) { return solver_.solve(d1).dgap_ddelta1; };
 
-  // 1. Bracket the fold d*'(delta1) = 0 (d* rises, then falls) and locate it.
+  // 1. Bracket the fold d*'(delta1) = 0 (d* rises, then falls) on the grid
+  //    delta1_k = max_delta1 (k/kFoldScan)^2, starting at k = kFoldStart and walking towards the
+  //    sign change (below k = 1 by factors of 4). Starting mid-range skips the small filling angles
+  //    at small u*, where psi0 nears -90 deg and a solve costs several times more.
+  auto grid = [&](int k) {
+    return k >= 1 ? d1_max * (double(k) / kFoldScan) * (double(k) / kFoldScan)
+                  : d1_max / (kFoldScan * kFoldScan) * std::pow(0.25, 1 - k);
+  };
   double lo = 0.0, hi = 0.0, slope_lo = 0.0, slope_hi = 0.0;
   bool bracketed = false;
   {
-    double previous = 0.0, previous_slope = 0.0;
-    for (int k = 1; k <= kFoldScan; ++k) {
-      const double d1 = d1_max * (double(k) / kFoldScan) * (double(k) / kFoldScan);
-      const double s = slope(d1);
-      if (s <= 0.0) {
-        if (k == 1) {  // the fold lies below the first sample: step down until d* rises
-          double below = d1, below_slope = s;
-          for (int j = 0; j < 40 && below_slope <= 0.0; ++j) {
-            hi = below;
-            slope_hi = below_slope;
-            below *= 0.25;
-            below_slope = slope(below);
-          }
-          if (below_slope <= 0.0) throw std::runtime_error("BridgeFamily: no rising part of d*(delta1) found");
-          lo = below;
-          slope_lo = below_slope;
-        } else {
-          lo = previous;
-          slope_lo = previous_slope;
-          hi = d1;
-          slope_hi = s;
-        }
+    int k = kFoldStart;
+    double x = grid(k), s = slope(x);
+    const int direction = s > 0.0 ? +1 : -1;
+    for (int walk = 0; walk < 60; ++walk) {
+      const int next_k = k + direction;
+      if (next_k > kFoldScan) break;  // d* still rising at max_delta1
+      const double next_x = grid(next_k), next_s = slope(next_x);
+      if ((next_s > 0.0) != (s > 0.0)) {
+        lo = std::min(x, next_x);
+        hi = std::max(x, next_x);
+        slope_lo = (lo == x) ? s : next_s;
+        slope_hi = (hi == x) ? s : next_s;
         bracketed = true;
         break;
       }
-      previous = d1;
-      previous_slope = s;
+      k = next_k;
+      x = next_x;
+      s = next_s;
     }
+    if (!bracketed && direction < 0) throw std::runtime_error("BridgeFamily: no rising part of d*(delta1) found");
   }
   rupture_delta1_ = bracketed ? roots::brent(slope, lo, hi, slope_lo, slope_hi, kFoldDelta1Tol * hi)
                               : d1_max;  // d* still rising at the largest admissible delta1 (not met in practice)
@@ -126,6 +128,24 @@ BridgeFamily::BridgeFamily(BridgeParameters p, SolverAccuracy acc) : solver_(p, 
   min_gap_delta1_ = branch_.back().delta1;
 }
 
+// The construction scan spaces samples over [delta1_rupt, max_delta1]; the branch often ends within
+// its first interval (large u*). Newton's first guess comes from the samples, so on the first
+// stable_at_gap call space them over the branch itself: kBranchScan intervals from fold to end.
+// (Lazy, so that users who only need the fold and the branch ends do not pay for it.)
+void BridgeFamily::resample_branch() const {
+  if (branch_resampled_) return;
+  branch_resampled_ = true;
+  const BranchSample fold = branch_.front(), end = branch_.back();
+  if (branch_.size() >= kBranchScan / 2 + 2) return;  // already resolved well enough
+  branch_.assign(1, fold);
+  for (int j = 1; j < kBranchScan; ++j) {
+    const double d1 = fold.delta1 + (end.delta1 - fold.delta1) * double(j) / kBranchScan;
+    const BridgeSolution s = solver_.solve(d1);
+    branch_.push_back({d1, s.properties.gap, s.dgap_ddelta1});
+  }
+  branch_.push_back(end);
+}
+
 BridgeProperties BridgeFamily::rupture_bridge() const { return solve(rupture_delta1_).properties; }
 
 std::optional<BridgeProperties> BridgeFamily::stable_at_gap(double gap) const {
@@ -142,6 +162,7 @@ std::optional<BridgeSolution> BridgeFamily::stable_solution_at_gap(double gap) c
   if (gap < min_gap_ - slack) return std::nullopt;
   if (gap <= min_gap_) return solve(min_gap_delta1_);
 
+  resample_branch();
   // Sample interval j with branch_[j].gap >= gap > branch_[j+1].gap (gaps fall along the branch).
   std::size_t j = 0;
   while (j + 2 < branch_.size() && branch_[j + 1].gap >= gap) ++j;

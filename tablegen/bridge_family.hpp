@@ -4,7 +4,7 @@
 //
 // Construction (a few tens of solves):
 //  1. The fold: d*'(delta1) (exact, from BridgeSolution::dgap_ddelta1) is bracketed by a scan of
-//     delta1 in (0, max_delta1] and its root found by Brent's method to ~1e-13 in delta1; the
+//     delta1 in (0, max_delta1] and its root found by Brent's method to ~1e-11 in delta1; the
 //     rupture distance d_rupt = d*(delta1_rupt) is then accurate to the solver's tolerance.
 //  2. The stable branch delta1 in [delta1_rupt, delta1_end], along which d* falls. delta1 ranges
 //     beyond 90 deg - theta (BridgeSolver's admissible range, see bridge_solver.hpp). The branch ends
@@ -14,7 +14,8 @@
 //     says where it ends and stable_at_gap() refuses smaller gaps.
 //  3. stable_at_gap(gap): Newton's method on d*(delta1) - gap with the exact derivative, kept in a
 //     bracket between two branch samples (bisection whenever a step would leave it), starting from
-//     the root of the cubic Hermite model of d*(delta1) between them (typically 2-3 solves). Overlapping spheres (gap < 0) are not handled: nullopt.
+//     the root of the cubic Hermite model of d*(delta1) between them (typically 2-3 solves). The
+//     first call re-spaces the branch samples between fold and branch end (7 solves, once). Overlapping spheres (gap < 0) are not handled: nullopt.
 //
 // Thread safety: as BridgeSolver (one object per thread or per curve).
 #include <optional>
@@ -50,7 +51,9 @@ class BridgeFamily {
   struct BranchSample {
     double delta1, gap, slope;
   };
-  std::vector<BranchSample> branch_;
+  mutable std::vector<BranchSample> branch_;  // refined lazily by stable_at_gap (see .cpp)
+  mutable bool branch_resampled_ = false;
+  void resample_branch() const;
   static double hermite_root(const BranchSample& a, const BranchSample& b, double gap);
 };
 

@@ -1,0 +1,181 @@
+// Lookup API and its documented conventions: rupture, overlap, exactness at the nodes, hyperslab
+// slices equal to in-memory ones, out-of-table scenes rejected at load, physical units.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+#include <string>
+
+#include "common/input_error.hpp"
+#include "common/table_lookup.hpp"
+#include "common/table_reader.hpp"
+#include "tablegen/table_generator.hpp"
+#include "tablegen/table_spec.hpp"
+#include "tablegen/table_writer.hpp"
+
+using namespace munsat;
+namespace ts = munsat::table_schema;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kSpec = R"(
+[material]
+name = "test water"
+surface_tension = 0.073
+theta_deg = [0.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0]
+[grid]
+ustar = { min = 5.0, max = 500.0, count = 7 }
+r = { min = 1.0, max = 4.0, count = 6 }
+n_gap = 9
+)";
+
+const TableData& table() {
+  static TableData t = [] {
+    tablegen::GenerateOptions opt;
+    opt.progress = false;
+    tablegen::GenerateSummary sum;
+    return tablegen::generate_table(tablegen::parse_table_spec(kSpec, "test"), opt, sum);
+  }();
+  return t;
+}
+
+const std::string& table_file() {
+  static std::string p = [] {
+    const fs::path d = fs::temp_directory_path() / ("munsat_test_lookup_conv_" + std::to_string(getpid()));
+    fs::create_directories(d);
+    const std::string f = (d / "t.h5").string();
+    tablegen::write_table(table(), f);
+    return f;
+  }();
+  return p;
+}
+
+std::shared_ptr<const PairCurve> curve(double theta, double ustar, double r, interp::Method m = interp::Method::kCubic) {
+  return TableSlice::from_data(table(), SliceRequest{theta, ustar, ustar, r, r, m})->curve(r, ustar);
+}
+
+void expect_input_error(const std::function<void()>& f, const std::string& needle) {
+  try {
+    f();
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+
+TEST(LookupConventions, ExactAtTableNodes) {
+  const TableData& t = table();
+  for (auto m : {interp::Method::kLinear, interp::Method::kCubic})
+    for (std::size_t iu : {0u, 3u, 6u})
+      for (std::size_t it : {0u, 4u})
+        for (std::size_t ir : {0u, 5u}) {
+          const auto c = curve(t.theta_deg[it], t.ustar[iu], t.r[ir], m);
+          EXPECT_NEAR(c->rupture_gap, t.rupture_gap[t.curve_index(iu, it, ir)], 1e-14);
+          for (std::size_t j = 0; j < t.n_gap(); ++j) {
+            const std::size_t p = t.point_index(iu, it, ir, j);
+            const double g = ts::gap_from_s(t.s[j], c->rupture_gap, c->min_gap);
+            EXPECT_NEAR(c->force_star(g), t.bridge[ts::kForce][p], 1e-12 * t.bridge[ts::kForce][p]);
+            EXPECT_NEAR(c->volume_star(g), t.bridge[ts::kVolume][p], 1e-11 * t.bridge[ts::kVolume][p]);
+            const BridgeProperties b = c->properties(g);
+            EXPECT_NEAR(b.delta1_deg, t.bridge[ts::kDelta1][p], 1e-9);
+            EXPECT_NEAR(b.area, t.bridge[ts::kArea][p], 1e-11);
+            EXPECT_NEAR(b.mu_Gamma.axial, t.bridge[ts::kMuGammaAx][p], 1e-11);
+          }
+        }
+}
+
+TEST(LookupConventions, RuptureOverlapAndGapsBelowContact) {
+  const auto c = curve(17.0, 33.0, 1.7);
+  const double dr = c->rupture_gap;
+  EXPECT_TRUE(c->ruptured(dr));
+  EXPECT_TRUE(c->ruptured(1.5 * dr));
+  EXPECT_FALSE(c->ruptured(dr * (1 - 1e-9)));
+  // Overlap (gap < 0) is evaluated at contact.
+  EXPECT_EQ(c->force_star(-0.01), c->force_star(0.0));
+  EXPECT_EQ(c->volume_star(-1e-6), c->volume_star(0.0));
+  EXPECT_EQ(c->properties(-0.01).gap, 0.0);
+  // Beyond rupture the hot-loop call stays finite (the value at rupture); ruptured() is the test.
+  EXPECT_TRUE(std::isfinite(c->force_star(2 * dr)));
+  EXPECT_EQ(c->force_star(2 * dr), c->force_star(dr));
+  // Monotone between: the force grows towards contact for this (small r, moderate u*) case.
+  EXPECT_GT(c->force_star(0.0), c->force_star(0.5 * dr));
+}
+
+TEST(LookupConventions, PropertiesAreConsistentWithTheHotLoop) {
+  const auto c = curve(23.0, 71.0, 2.3);
+  const double g = 0.37 * c->rupture_gap;
+  const BridgeProperties b = c->properties(g);
+  EXPECT_EQ(b.force, c->force_star(g));
+  EXPECT_EQ(b.volume, c->volume_star(g));
+  EXPECT_EQ(b.mu_Vw.axial, b.volume);
+  EXPECT_EQ(b.mu_Vw.transverse, b.volume);
+  EXPECT_NEAR(b.gap, g, 1e-15);
+  EXPECT_EQ(b.r, 2.3);
+  EXPECT_EQ(b.ustar, 71.0);
+  EXPECT_EQ(b.theta_deg, 23.0);
+  EXPECT_EQ(b.rupture_gap, c->rupture_gap);
+  double f, v;
+  c->force_volume_star(g, f, v);
+  EXPECT_EQ(f, b.force);
+  EXPECT_EQ(v, b.volume);
+}
+
+TEST(LookupConventions, FileSliceEqualsInMemorySlice) {
+  const SliceRequest req{27.0, 9.0, 300.0, 1.2, 3.5, interp::Method::kCubic};
+  const auto a = TableSlice::load(table_file(), req);
+  const auto b = TableSlice::from_data(table(), req);
+  EXPECT_LT(a->ustar().size(), table().n_u() + 1);
+  for (double u : {9.0, 40.0, 300.0})
+    for (double r : {1.2, 2.0, 3.5}) {
+      const auto ca = a->curve(r, u), cb = b->curve(r, u);
+      EXPECT_EQ(ca->rupture_gap, cb->rupture_gap);
+      for (double x : {0.0, 0.3, 0.99}) EXPECT_EQ(ca->force_star(x * ca->rupture_gap), cb->force_star(x * cb->rupture_gap));
+    }
+}
+
+TEST(LookupConventions, OutOfTableScenesFailAtLoadNamingTheSpecRange) {
+  expect_input_error([] { TableSlice::load(table_file(), SliceRequest{65.0, 10, 10, 1, 1}); }, "material.theta_deg");
+  expect_input_error([] { TableSlice::load(table_file(), SliceRequest{10.0, 1.0, 10, 1, 1}); }, "grid.ustar");
+  expect_input_error([] { TableSlice::load(table_file(), SliceRequest{10.0, 10, 900.0, 1, 1}); }, "grid.ustar");
+  expect_input_error([] { TableSlice::load(table_file(), SliceRequest{10.0, 10, 10, 1, 5.0}); }, "grid.r");
+  const auto s = TableSlice::from_data(table(), SliceRequest{10.0, 10, 20, 1, 2});
+  expect_input_error([&] { s->curve(3.0, 15.0); }, "r range");
+  expect_input_error([&] { s->curve(1.5, 25.0); }, "u* range");
+  expect_input_error([] { interp::parse_method("quadratic"); }, "linear, cubic");
+}
+
+TEST(LookupConventions, SceneInPhysicalUnits) {
+  // Glass beads of radius 0.2..0.6 mm at u_c = 2 kPa: u* = u_c R2/gamma in [5.5, 16.4], r in [1, 3].
+  SceneLookup::Scene sc;
+  sc.surface_tension = 0.073;
+  sc.theta_deg = 12.5;
+  sc.capillary_pressure = 2000.0;
+  sc.radius_min = 0.2e-3;
+  sc.radius_max = 0.6e-3;
+  SceneLookup scene(table_file(), sc);
+  const PairBridge p = scene.pair(0.3e-3, 0.5e-3), q = scene.pair(0.5e-3, 0.3e-3);
+  EXPECT_EQ(&p.curve(), &q.curve());  // cached pair class, symmetric in the radii
+  const double r2 = 0.5e-3, ustar = 2000.0 * r2 / 0.073;
+  const auto c = curve(12.5, ustar, 5.0 / 3.0);
+  EXPECT_NEAR(p.rupture_gap_m(), c->rupture_gap * r2, 1e-15);
+  const double gap_m = 0.4 * p.rupture_gap_m();
+  EXPECT_NEAR(p.force_newton(gap_m), 2 * std::numbers::pi * 0.073 * r2 * c->force_star(gap_m / r2), 1e-15);
+  double fn, vm;
+  p.force_volume(gap_m, fn, vm);
+  EXPECT_NEAR(vm, c->volume_star(gap_m / r2) * r2 * r2 * r2, 1e-24);
+  EXPECT_FALSE(p.ruptured(gap_m));
+  EXPECT_TRUE(p.ruptured(p.rupture_gap_m()));
+  // A drying path: u_c rises, the slice is rebuilt; outside the table it fails at load.
+  scene.set_capillary_pressure(4000.0);
+  EXPECT_NEAR(scene.slice().request().ustar_max, 4000.0 * 0.6e-3 / 0.073, 1e-9);
+  const PairBridge p2 = scene.pair(0.3e-3, 0.5e-3);
+  EXPECT_LT(p2.rupture_gap_m(), p.rupture_gap_m());  // higher suction, smaller bridge
+  expect_input_error([&] { scene.set_capillary_pressure(1e5); }, "grid.ustar");
+  expect_input_error([&] { SceneLookup s2(table_file(), [&] { auto x = sc; x.radius_max = 1.0e-3; return x; }()); }, "grid.r");
+  expect_input_error([&] { scene.pair(0.1e-3, 0.3e-3); }, "radius range");
+}

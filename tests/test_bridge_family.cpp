@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <tuple>
 #include <vector>
@@ -71,16 +72,17 @@ TEST(BridgeFamily, RuptureAgreesWithGoldenSectionReference) {
 // reference's own fold and bisection on its own d*(delta1).
 TEST(BridgeFamily, StableBranchAgreesWithReferenceAtGivenGaps) {
   auto cases = kSpread;
-  for (double r : {1.0, 2.5, 10.0})
+  for (double r : {1.0, 1.5, 2.5, 4.0, 7.0, 10.0})
     for (double theta : {0.0, 30.0, 60.0})
-      for (double ustar : {0.5, 50.0, 5000.0}) cases.emplace_back(r, theta, ustar);
-  double worst = 0.0;
+      for (double ustar : {0.5, 7.0, 150.0, 5000.0}) cases.emplace_back(r, theta, ustar);
+  double worst = 0.0, worst_identity = 0.0;
+  int bridges = 0;
   for (auto [r, theta, ustar] : cases) {
     const BridgeFamily family({r, theta, ustar});
     const munsat::reference::ReferenceFamily ref(r, theta, ustar);
     const double d1_rupt_ref = ref.rupture_delta1(family.solver().max_delta1());
     ASSERT_TRUE(family.reaches_contact());
-    for (double fraction : {0.0, 0.3, 0.7, 0.95, 0.995}) {
+    for (double fraction : {0.0, 0.25, 0.5, 0.75, 0.9, 0.99, 0.995}) {
       const double gap = fraction * family.rupture_gap();
       const auto bridge = family.stable_at_gap(gap);
       ASSERT_TRUE(bridge.has_value()) << r << " " << theta << " " << ustar << " gap " << gap;
@@ -99,8 +101,12 @@ TEST(BridgeFamily, StableBranchAgreesWithReferenceAtGivenGaps) {
       EXPECT_EQ(bridge->rupture_gap, family.rupture_gap());
       EXPECT_LT(bridge->identity_residual, 1e-8);
       worst = std::max(worst, e);
+      worst_identity = std::max(worst_identity, bridge->identity_residual);
+      ++bridges;
     }
   }
+  std::printf("%d stable bridges at given gaps: worst relative deviation %.2e, worst identity residual %.2e\n",
+              bridges, worst, worst_identity);
   RecordProperty("worst_relative_deviation", std::to_string(worst));
 }
 

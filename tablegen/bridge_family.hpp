@@ -15,9 +15,15 @@
 //  3. stable_at_gap(gap): Newton's method on d*(delta1) - gap with the exact derivative, kept in a
 //     bracket between two branch samples (bisection whenever a step would leave it), starting from
 //     the root of the cubic Hermite model of d*(delta1) between them (typically 2-3 solves). The
-//     first call re-spaces the branch samples between fold and branch end (7 solves, once). Overlapping spheres (gap < 0) are not handled: nullopt.
+//     first call re-spaces the branch samples between fold and branch end (7 solves, once).
+//     Overlapping spheres (gap < 0) are not handled: nullopt.
+// Checked (test_bridge_family): every curve with r in [1, 1000], theta in [0, 89.5] deg,
+// u* in [0, 5000] reaches contact once delta1 may exceed 90 deg - theta (e.g. r = 10, theta = 0,
+// u* = 0: contact at delta1 = 98.4 deg); the min_gap() > 0 paths are kept for safety.
 //
-// Thread safety: as BridgeSolver (one object per thread or per curve).
+// Thread safety: as BridgeSolver (one object per thread or per curve). The const methods mutate
+// the solver's scratch memory and the lazily refined branch samples: never share one object
+// between threads.
 #include <optional>
 #include <vector>
 

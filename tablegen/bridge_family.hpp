@@ -17,7 +17,7 @@
 //     the root of the cubic Hermite model of d*(delta1) between them (typically 2-3 solves). The
 //     first call re-spaces the branch samples between fold and branch end (7 solves, once).
 //     Overlapping spheres (gap < 0) are not handled: nullopt.
-// Checked (test_bridge_family): every curve with r in [1, 1000], theta in [0, 89.5] deg,
+// Checked (test_bridge_family, EveryCurveReaches...): every curve with r in [1, 1000], theta in [0, 89.5] deg,
 // u* in [0, 5000] reaches contact once delta1 may exceed 90 deg - theta (e.g. r = 10, theta = 0,
 // u* = 0: contact at delta1 = 98.4 deg); the min_gap() > 0 paths are kept for safety.
 //

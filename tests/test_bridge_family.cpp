@@ -206,3 +206,21 @@ TEST(BridgeFamily, ZeroSuctionFamilyWorks) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(BridgeFamily, EveryCurveReachesContactWithTheExtendedFillingAngles) {
+  // The decision documented in bridge_family.hpp: with delta1 allowed beyond 90 deg - theta no curve
+  // ends above contact, from r = 1 to 1000, theta up to 89.5 deg, u* from 0 to 5000.
+  for (double r : {1.0, 10.0, 100.0, 1000.0})
+    for (double theta : {0.0, 45.0, 89.5})
+      for (double ustar : {0.0, 1.0, 100.0, 5000.0}) {
+        const munsat::tablegen::BridgeFamily family({r, theta, ustar});
+        EXPECT_TRUE(family.reaches_contact()) << r << " " << theta << " " << ustar;
+        EXPECT_EQ(family.min_gap(), 0.0);
+        EXPECT_GT(family.rupture_gap(), 0.0);
+        EXPECT_LE(family.branch_end_delta1(), family.solver().max_delta1());
+      }
+}
+
+}  // namespace

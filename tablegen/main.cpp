@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   munsat::tablegen::cli::add_bridge_commands(app);
   munsat::tablegen::cli::add_table_commands(app);
+  munsat::tablegen::cli::add_yade_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -33,10 +33,10 @@ void Particles::add(const Vec3& s_, double radius, double density, std::int64_t 
 
 void Pairs::resize(std::size_t n) {
   i.resize(n); j.resize(n); kn.resize(n);
-  for (auto* a : {&shift, &fs, &nprev, &f, &c})
+  for (auto* a : {&shift, &fs, &nprev})
     for (auto& x : *a) x.resize(n, 0.0);
   touching.resize(n, 0); bridge.resize(n, 0);
-  fn.resize(n, 0.0); h.resize(n, 0.0);
+  out.resize(n);
 }
 
 void Engine::set_params(const EngineParams& ep) {
@@ -242,38 +242,69 @@ void Engine::build_list() {
         ++k;
       }
   }
-  // CSR
-  np_.off.assign(n + 1, 0);
-  for (std::size_t k = 0; k < total; ++k) { ++np_.off[np_.i[k] + 1]; ++np_.off[np_.j[k] + 1]; }
-  for (std::size_t k = 0; k < n; ++k) np_.off[k + 1] += np_.off[k];
-  np_.ent.resize(2 * total);
-  {
-    std::vector<std::int32_t> fill(np_.off.begin(), np_.off.end() - 1);
-    for (std::size_t k = 0; k < total; ++k) {
-      np_.ent[fill[np_.i[k]]++] = static_cast<std::int32_t>(2 * k);
-      np_.ent[fill[np_.j[k]]++] = static_cast<std::int32_t>(2 * k + 1);
-    }
-  }
   pairs = std::move(np_);
+  index_pairs();
   need_build = false;
   ++n_rebuilds;
 }
 
+void Engine::index_pairs() {
+  const std::size_t n = p.size(), total = pairs.size();
+  Pairs& q = pairs;
+  q.off.assign(n + 1, 0);
+  for (std::size_t k = 0; k < total; ++k) { ++q.off[q.i[k] + 1]; ++q.off[q.j[k] + 1]; }
+  for (std::size_t k = 0; k < n; ++k) q.off[k + 1] += q.off[k];
+  q.ent.resize(2 * total);
+  {
+    std::vector<std::int32_t> fill(q.off.begin(), q.off.end() - 1);
+    for (std::size_t k = 0; k < total; ++k) {
+      q.ent[fill[q.i[k]]++] = static_cast<std::int32_t>(2 * k);
+      q.ent[fill[q.j[k]]++] = static_cast<std::int32_t>(2 * k + 1);
+    }
+  }
+  // pairs must be sorted by i (the build produces them so; checked here)
+  for (std::size_t k = 1; k < total; ++k)
+    if (q.i[k] < q.i[k - 1]) throw std::logic_error("pair list not sorted by i");
+  q.pchunk.assign(kPartChunks + 1, 0);
+  {
+    std::size_t k = 0;
+    for (int c = 0; c <= kPartChunks; ++c) {
+      const std::size_t a = n * c / kPartChunks;
+      while (k < total && static_cast<std::size_t>(q.i[k]) < a) ++k;
+      q.pchunk[c] = static_cast<std::int32_t>(c == kPartChunks ? total : k);
+    }
+  }
+  auto chunk_end = [&](std::size_t i) {
+    // end of the particle chunk holding i
+    std::size_t c = i * kPartChunks / std::max<std::size_t>(n, 1);
+    while (c + 1 < static_cast<std::size_t>(kPartChunks) && n * (c + 1) / kPartChunks <= i) ++c;
+    while (c > 0 && n * c / kPartChunks > i) --c;
+    return n * (c + 1) / kPartChunks;
+  };
+  q.boff.assign(n + 1, 0);
+  std::vector<std::uint8_t> isb(total, 0);
+  for (std::size_t k = 0; k < total; ++k)
+    if (static_cast<std::size_t>(q.j[k]) >= chunk_end(static_cast<std::size_t>(q.i[k]))) { isb[k] = 1; ++q.boff[q.j[k] + 1]; }
+  for (std::size_t k = 0; k < n; ++k) q.boff[k + 1] += q.boff[k];
+  q.bent.resize(q.boff[n]);
+  {
+    std::vector<std::int32_t> fill(q.boff.begin(), q.boff.end() - 1);
+    for (std::size_t k = 0; k < total; ++k)
+      if (isb[k]) q.bent[fill[q.j[k]]++] = static_cast<std::int32_t>(k);
+  }
+}
+
 template <class Model, bool Stress>
 void Engine::force_kernel(const Model& mdl) {
-  const std::size_t np = pairs.size();
+  const std::size_t n = p.size();
   const double h00 = H(0, 0), h01 = H(0, 1), h02 = H(0, 2), h10 = H(1, 0), h11 = H(1, 1),
                h12 = H(1, 2), h20 = H(2, 0), h21 = H(2, 1), h22 = H(2, 2);
   const double l00 = L(0, 0), l01 = L(0, 1), l02 = L(0, 2), l10 = L(1, 0), l11 = L(1, 1),
                l12 = L(1, 2), l20 = L(2, 0), l21 = L(2, 1), l22 = L(2, 2);
   const double dtl = dt;
-  const double* __restrict sx = p.s[0].data(); const double* __restrict sy = p.s[1].data();
-  const double* __restrict sz = p.s[2].data();
-  const double* __restrict vx = p.v[0].data(); const double* __restrict vy = p.v[1].data();
-  const double* __restrict vz = p.v[2].data();
-  const double* __restrict wx = p.w[0].data(); const double* __restrict wy = p.w[1].data();
-  const double* __restrict wz = p.w[2].data();
-  const double* __restrict rr = p.r.data();
+  kpos_.resize(n);
+  kvel_.resize(n);
+  ft_.resize(n);
   const std::int32_t* __restrict PI = pairs.i.data(); const std::int32_t* __restrict PJ = pairs.j.data();
   const double* __restrict shx = pairs.shift[0].data(); const double* __restrict shy = pairs.shift[1].data();
   const double* __restrict shz = pairs.shift[2].data();
@@ -283,142 +314,159 @@ void Engine::force_kernel(const Model& mdl) {
   double* __restrict npx = pairs.nprev[0].data(); double* __restrict npy = pairs.nprev[1].data();
   double* __restrict npz = pairs.nprev[2].data();
   std::uint8_t* __restrict touch = pairs.touching.data();
-  double* __restrict fx = pairs.f[0].data(); double* __restrict fy = pairs.f[1].data();
-  double* __restrict fz = pairs.f[2].data();
-  double* __restrict cx = pairs.c[0].data(); double* __restrict cy = pairs.c[1].data();
-  double* __restrict cz = pairs.c[2].data();
-  double* __restrict FN = pairs.fn.data(); double* __restrict HH = pairs.h.data();
-  if (Stress) chunk_.assign(kChunks, std::array<double, 16>{});
-  std::vector<std::array<double, 9>> chunk_t(Stress ? kChunks : 0);
+  Pairs::Out* __restrict OUT = pairs.out.data();
+  const std::int32_t* __restrict PCH = pairs.pchunk.data();
+  const std::int32_t* __restrict BOFF = pairs.boff.data();
+  const std::int32_t* __restrict BENT = pairs.bent.data();
+  KPos* __restrict KP = kpos_.data();
+  KVel* __restrict KV = kvel_.data();
+  FT* __restrict FTA = ft_.data();
+  std::array<std::array<double, 24>, kPartChunks> acc_all{};
+  std::array<double, kPartChunks> unb{};
   const auto& tang = mdl.tangential;
+  const bool want = want_sums_;
 
-#pragma omp parallel for schedule(static) if (np > 4000)
-  for (int ch = 0; ch < kChunks; ++ch) {
-    const std::size_t b0 = np * ch / kChunks, b1 = np * (ch + 1) / kChunks;
-    double acc[16] = {0};
-    double acct[9] = {0};
-    for (std::size_t k = b0; k < b1; ++k) {
-      const int i = PI[k], j = PJ[k];
-      const double dx = sx[j] - sx[i] + shx[k], dy = sy[j] - sy[i] + shy[k], dz = sz[j] - sz[i] + shz[k];
-      const double lx = h00 * dx + h01 * dy + h02 * dz;
-      const double ly = h10 * dx + h11 * dy + h12 * dz;
-      const double lz = h20 * dx + h21 * dy + h22 * dz;
-      const double d2 = lx * lx + ly * ly + lz * lz;
-      const double ri = rr[i], rj = rr[j], rs = ri + rj;
-      if (d2 >= rs * rs) {
-        if (touch[k]) { touch[k] = 0; fsx[k] = fsy[k] = fsz[k] = 0.0; }
-        if constexpr (Model::capillary_type::active) {
-          // issue 5: bridge force for pairs within their rupture distance goes here
-        }
-        continue;
-      }
-      const double d = std::sqrt(d2), inv = 1.0 / d;
-      const double nx = lx * inv, ny = ly * inv, nz = lz * inv;
-      double Fx, Fy, Fz;
-      if (!touch[k]) {
-        touch[k] = 1; Fx = Fy = Fz = 0.0;
-      } else {
-        Fx = fsx[k]; Fy = fsy[k]; Fz = fsz[k];
-        // rotate with the normal: F -= F x (n_prev x n)
-        const double ax = npy[k] * nz - npz[k] * ny, ay = npz[k] * nx - npx[k] * nz,
-                     az = npx[k] * ny - npy[k] * nx;
-        double gx = Fy * az - Fz * ay, gy = Fz * ax - Fx * az, gz = Fx * ay - Fy * ax;
-        Fx -= gx; Fy -= gy; Fz -= gz;
-        // twist: F -= F x (0.5 dt n.(w_i + w_j) n)
-        const double ang = 0.5 * dtl * (nx * (wx[i] + wx[j]) + ny * (wy[i] + wy[j]) + nz * (wz[i] + wz[j]));
-        const double tx = ang * nx, ty = ang * ny, tz = ang * nz;
-        gx = Fy * tz - Fz * ty; gy = Fz * tx - Fx * tz; gz = Fx * ty - Fy * tx;
-        Fx -= gx; Fy -= gy; Fz -= gz;
-      }
-      npx[k] = nx; npy[k] = ny; npz[k] = nz;
-      // relative velocity of j's contact point w.r.t. i's: v_j - v_i + L l - (r_i w_i + r_j w_j) x n
-      const double ox = ri * wx[i] + rj * wx[j], oy = ri * wy[i] + rj * wy[j], oz = ri * wz[i] + rj * wz[j];
-      const double vrx = vx[j] - vx[i] + l00 * lx + l01 * ly + l02 * lz - (oy * nz - oz * ny);
-      const double vry = vy[j] - vy[i] + l10 * lx + l11 * ly + l12 * lz - (oz * nx - ox * nz);
-      const double vrz = vz[j] - vz[i] + l20 * lx + l21 * ly + l22 * lz - (ox * ny - oy * nx);
-      const double vn = vrx * nx + vry * ny + vrz * nz;
-      PairKinematics kin{nx, ny, nz, rs - d, vrx - vn * nx, vry - vn * ny, vrz - vn * nz, KN[k]};
-      const double fnm = Model::normal_type::force(kin);
-      tang.update(kin, dtl, fnm, Fx, Fy, Fz);
-      fsx[k] = Fx; fsy[k] = Fy; fsz[k] = Fz;
-      fx[k] = fnm * nx + Fx; fy[k] = fnm * ny + Fy; fz[k] = fnm * nz + Fz;
-      cx[k] = ny * Fz - nz * Fy; cy[k] = nz * Fx - nx * Fz; cz[k] = nx * Fy - ny * Fx;
-      FN[k] = fnm; HH[k] = 0.5 * (rs - d);
-      if constexpr (Stress) {
-        const double nl[3] = {fnm * nx, fnm * ny, fnm * nz};
-        const double tl[3] = {Fx, Fy, Fz};
-        const double ll[3] = {lx, ly, lz};
-        for (int a = 0; a < 3; ++a)
-          for (int b = 0; b < 3; ++b) { acc[3 * a + b] += nl[a] * ll[b]; acct[3 * a + b] += tl[a] * ll[b]; }
-        acc[9] += KN[k] * lx * lx * nx * nx;
-        acc[10] += KN[k] * ly * ly * ny * ny;
-        acc[11] += KN[k] * lz * lz * nz * nz;
-        acc[12] += std::sqrt(fx[k] * fx[k] + fy[k] * fy[k] + fz[k] * fz[k]);
-        acc[13] += 1.0;
-      }
+#pragma omp parallel if (n > 1000)
+  {
+    // packed kinematics snapshot
+#pragma omp for schedule(static)
+    for (std::size_t k = 0; k < n; ++k) {
+      KP[k] = {p.s[0][k], p.s[1][k], p.s[2][k], p.r[k]};
+      KV[k] = {p.v[0][k], p.v[1][k], p.v[2][k], 0.0, p.w[0][k], p.w[1][k], p.w[2][k], 0.0};
     }
-    if constexpr (Stress) {
-      for (int a = 0; a < 16; ++a) chunk_[ch][a] = acc[a];
-      for (int a = 0; a < 9; ++a) chunk_t[ch][a] = acct[a];
+    // pair forces, chunk by chunk: own pairs summed directly, boundary pairs stored
+#pragma omp for schedule(static)
+    for (int ch = 0; ch < kPartChunks; ++ch) {
+      const std::size_t a0 = n * ch / kPartChunks, a1 = n * (ch + 1) / kPartChunks;
+      for (std::size_t k = a0; k < a1; ++k) FTA[k] = FT{0, 0, 0, 0, 0, 0, 0, 0};
+      double acc[24] = {0};
+      const std::size_t jend = a1;
+      for (std::size_t k = static_cast<std::size_t>(PCH[ch]); k < static_cast<std::size_t>(PCH[ch + 1]); ++k) {
+        const int i = PI[k], j = PJ[k];
+        const KPos Pi = KP[i], Pj = KP[j];
+        const double dx = Pj.sx - Pi.sx + shx[k], dy = Pj.sy - Pi.sy + shy[k], dz = Pj.sz - Pi.sz + shz[k];
+        const double lx = h00 * dx + h01 * dy + h02 * dz;
+        const double ly = h10 * dx + h11 * dy + h12 * dz;
+        const double lz = h20 * dx + h21 * dy + h22 * dz;
+        const double d2 = lx * lx + ly * ly + lz * lz;
+        const double ri = Pi.r, rj = Pj.r, rs = ri + rj;
+        const bool boundary = static_cast<std::size_t>(j) >= jend;
+        if (d2 >= rs * rs) {
+          if (touch[k]) {
+            touch[k] = 0; fsx[k] = fsy[k] = fsz[k] = 0.0;
+            OUT[k] = Pairs::Out{};
+          }
+          if constexpr (Model::capillary_type::active) {
+            // issue 5: bridge force for pairs within their rupture distance goes here
+          }
+          continue;
+        }
+        const double d = std::sqrt(d2), inv = 1.0 / d;
+        const double nx = lx * inv, ny = ly * inv, nz = lz * inv;
+        const KVel& Vi = KV[i];
+        const KVel& Vj = KV[j];
+        double Fx, Fy, Fz;
+        if (!touch[k]) {
+          touch[k] = 1; Fx = Fy = Fz = 0.0;
+        } else {
+          Fx = fsx[k]; Fy = fsy[k]; Fz = fsz[k];
+          // rotate with the normal: F -= F x (n_prev x n)
+          const double ax = npy[k] * nz - npz[k] * ny, ay = npz[k] * nx - npx[k] * nz,
+                       az = npx[k] * ny - npy[k] * nx;
+          double gx = Fy * az - Fz * ay, gy = Fz * ax - Fx * az, gz = Fx * ay - Fy * ax;
+          Fx -= gx; Fy -= gy; Fz -= gz;
+          // twist: F -= F x (0.5 dt n.(w_i + w_j) n)
+          const double ang = 0.5 * dtl * (nx * (Vi.wx + Vj.wx) + ny * (Vi.wy + Vj.wy) + nz * (Vi.wz + Vj.wz));
+          const double tx = ang * nx, ty = ang * ny, tz = ang * nz;
+          gx = Fy * tz - Fz * ty; gy = Fz * tx - Fx * tz; gz = Fx * ty - Fy * tx;
+          Fx -= gx; Fy -= gy; Fz -= gz;
+        }
+        npx[k] = nx; npy[k] = ny; npz[k] = nz;
+        // relative velocity of j's contact point w.r.t. i's: v_j - v_i + L l - (r_i w_i + r_j w_j) x n
+        const double ox = ri * Vi.wx + rj * Vj.wx, oy = ri * Vi.wy + rj * Vj.wy, oz = ri * Vi.wz + rj * Vj.wz;
+        const double vrx = Vj.vx - Vi.vx + l00 * lx + l01 * ly + l02 * lz - (oy * nz - oz * ny);
+        const double vry = Vj.vy - Vi.vy + l10 * lx + l11 * ly + l12 * lz - (oz * nx - ox * nz);
+        const double vrz = Vj.vz - Vi.vz + l20 * lx + l21 * ly + l22 * lz - (ox * ny - oy * nx);
+        const double vn = vrx * nx + vry * ny + vrz * nz;
+        PairKinematics kin{nx, ny, nz, rs - d, vrx - vn * nx, vry - vn * ny, vrz - vn * nz, KN[k]};
+        const double fnm = Model::normal_type::force(kin);
+        tang.update(kin, dtl, fnm, Fx, Fy, Fz);
+        fsx[k] = Fx; fsy[k] = Fy; fsz[k] = Fz;
+        const double fx = fnm * nx + Fx, fy = fnm * ny + Fy, fz = fnm * nz + Fz;
+        const double cx = ny * Fz - nz * Fy, cy = nz * Fx - nx * Fz, cz = nx * Fy - ny * Fx;
+        const double h = 0.5 * (rs - d);
+        FT& A = FTA[i];
+        const double ai = ri - h;
+        A.fx -= fx; A.fy -= fy; A.fz -= fz;
+        A.tx -= ai * cx; A.ty -= ai * cy; A.tz -= ai * cz;
+        if (!boundary) {
+          FT& B = FTA[j];
+          const double aj = rj - h;
+          B.fx += fx; B.fy += fy; B.fz += fz;
+          B.tx -= aj * cx; B.ty -= aj * cy; B.tz -= aj * cz;
+        }
+        if (boundary || Stress) {
+          Pairs::Out o;
+          o.fx = fx; o.fy = fy; o.fz = fz; o.cx = cx; o.cy = cy; o.cz = cz; o.h = h; o.fn = fnm;
+          OUT[k] = o;
+        }
+        if constexpr (Stress) {
+          const double nl[3] = {fnm * nx, fnm * ny, fnm * nz};
+          const double tl[3] = {Fx, Fy, Fz};
+          const double ll[3] = {lx, ly, lz};
+          for (int a = 0; a < 3; ++a)
+            for (int b = 0; b < 3; ++b) { acc[3 * a + b] += nl[a] * ll[b]; acc[12 + 3 * a + b] += tl[a] * ll[b]; }
+          acc[9] += KN[k] * lx * lx * nx * nx;
+          acc[10] += KN[k] * ly * ly * ny * ny;
+          acc[11] += KN[k] * lz * lz * nz * nz;
+          acc[21] += std::sqrt(fx * fx + fy * fy + fz * fz);
+          acc[22] += 1.0;
+        }
+      }
+      if constexpr (Stress)
+        for (int a = 0; a < 24; ++a) acc_all[ch][a] = acc[a];
+    }
+    // boundary contributions in CSR order, then the SoA force / torque arrays
+#pragma omp for schedule(static)
+    for (int ch = 0; ch < kPartChunks; ++ch) {
+      const std::size_t a0 = n * ch / kPartChunks, a1 = n * (ch + 1) / kPartChunks;
+      double u = 0.0;
+      for (std::size_t i = a0; i < a1; ++i) {
+        FT A = FTA[i];
+        const double ri = KP[i].r;
+        for (std::int32_t e = BOFF[i]; e < BOFF[i + 1]; ++e) {
+          const Pairs::Out& o = OUT[BENT[e]];
+          A.fx += o.fx; A.fy += o.fy; A.fz += o.fz;
+          const double arm = ri - o.h;
+          A.tx -= arm * o.cx; A.ty -= arm * o.cy; A.tz -= arm * o.cz;
+        }
+        p.f[0][i] = A.fx; p.f[1][i] = A.fy; p.f[2][i] = A.fz;
+        p.t[0][i] = A.tx; p.t[1][i] = A.ty; p.t[2][i] = A.tz;
+        if (want) u += std::sqrt(A.fx * A.fx + A.fy * A.fy + A.fz * A.fz);
+      }
+      unb[ch] = u;
     }
   }
   if constexpr (Stress) {
     Sums s;
     const double iv = 1.0 / volume();
-    for (int ch = 0; ch < kChunks; ++ch) {
+    for (int ch = 0; ch < kPartChunks; ++ch) {
       for (int a = 0; a < 3; ++a)
         for (int b = 0; b < 3; ++b) {
-          s.sigma_n(a, b) += chunk_[ch][3 * a + b];
-          s.sigma_t(a, b) += chunk_t[ch][3 * a + b];
+          s.sigma_n(a, b) += acc_all[ch][3 * a + b];
+          s.sigma_t(a, b) += acc_all[ch][12 + 3 * a + b];
         }
-      for (int a = 0; a < 3; ++a) s.stiff[a] += chunk_[ch][9 + a];
-      s.sum_fc += chunk_[ch][12];
-      s.n_contacts += static_cast<std::int64_t>(chunk_[ch][13]);
+      for (int a = 0; a < 3; ++a) s.stiff[a] += acc_all[ch][9 + a];
+      s.sum_fc += acc_all[ch][21];
+      s.n_contacts += static_cast<std::int64_t>(acc_all[ch][22]);
     }
     s.sigma_n *= iv; s.sigma_t *= iv; s.stiff *= iv;
     s.sigma = s.sigma_n + s.sigma_t;
     sums = s;
   }
-}
-
-void Engine::gather() {
-  const std::size_t n = p.size();
-  const std::int32_t* __restrict off = pairs.off.data();
-  const std::int32_t* __restrict ent = pairs.ent.data();
-  const std::uint8_t* __restrict touch = pairs.touching.data();
-  const double* __restrict fx = pairs.f[0].data(); const double* __restrict fy = pairs.f[1].data();
-  const double* __restrict fz = pairs.f[2].data();
-  const double* __restrict cx = pairs.c[0].data(); const double* __restrict cy = pairs.c[1].data();
-  const double* __restrict cz = pairs.c[2].data();
-  const double* __restrict hh = pairs.h.data();
-  const double* __restrict rr = p.r.data();
-  double* __restrict Fx = p.f[0].data(); double* __restrict Fy = p.f[1].data(); double* __restrict Fz = p.f[2].data();
-  double* __restrict Tx = p.t[0].data(); double* __restrict Ty = p.t[1].data(); double* __restrict Tz = p.t[2].data();
-  const bool want = want_sums_;
-  std::array<double, kChunks> acc{};
-#pragma omp parallel for schedule(static) if (n > 1000)
-  for (int ch = 0; ch < kChunks; ++ch) {
-    const std::size_t b0 = n * ch / kChunks, b1 = n * (ch + 1) / kChunks;
-    double a = 0.0;
-    for (std::size_t i = b0; i < b1; ++i) {
-      double ax = 0, ay = 0, az = 0, tx = 0, ty = 0, tz = 0;
-      const double ri = rr[i];
-      for (std::int32_t e = off[i]; e < off[i + 1]; ++e) {
-        const std::int32_t k = ent[e] >> 1;
-        if (!touch[k]) continue;
-        if (ent[e] & 1) { ax += fx[k]; ay += fy[k]; az += fz[k]; }
-        else { ax -= fx[k]; ay -= fy[k]; az -= fz[k]; }
-        const double arm = ri - hh[k];
-        tx -= arm * cx[k]; ty -= arm * cy[k]; tz -= arm * cz[k];
-      }
-      Fx[i] = ax; Fy[i] = ay; Fz[i] = az; Tx[i] = tx; Ty[i] = ty; Tz[i] = tz;
-      if (want) a += std::sqrt(ax * ax + ay * ay + az * az);
-    }
-    acc[ch] = a;
-  }
   if (want) {
     double sf = 0.0;
-    for (double a : acc) sf += a;
+    for (double a : unb) sf += a;
     const double mean_f = n ? sf / static_cast<double>(n) : 0.0;
     const double mean_c = sums.n_contacts ? sums.sum_fc / static_cast<double>(sums.n_contacts) : 0.0;
     unbalanced = mean_c > 0.0 ? mean_f / mean_c : (mean_f > 0.0 ? 1e300 : 0.0);
@@ -430,7 +478,6 @@ void Engine::compute_forces() {
   if (list_invalid()) build_list();
   if (want_sums_) force_kernel<DryLinearModel, true>(model);
   else force_kernel<DryLinearModel, false>(model);
-  gather();
 }
 
 void Engine::integrate() {

@@ -20,9 +20,12 @@
 // which bounds every pair's change of distance since the build (the list stays exact).
 // Particles are spatially sorted (by bin) at every rebuild; contact history is carried over.
 //
-// Determinism: per-pair forces go into per-pair storage (parallel over pairs), then each particle
-// gathers its pairs in a fixed CSR order (parallel over particles); reductions use a fixed number
-// of chunks summed in order. The result is bitwise independent of the thread count.
+// Determinism: the spheres (sorted spatially) are cut into kPartChunks fixed index ranges, and the
+// pairs (sorted by i) into the matching ranges. A chunk sums the forces of its own pairs directly
+// into its spheres in pair order; a pair whose j lies in a later chunk ("boundary" pair) stores
+// its force in per-pair storage instead, and every sphere then adds its boundary pairs in a fixed
+// CSR order. Reductions are per chunk, summed in order. Chunks are fixed, threads take whole
+// chunks: the result is bitwise independent of the thread count.
 #include <Eigen/Dense>
 #include <array>
 #include <cmath>
@@ -62,13 +65,19 @@ struct Pairs {
   std::array<std::vector<double>, 3> nprev;  // previous normal
   std::vector<std::uint8_t> touching;        // 1 while in contact
   std::vector<std::uint8_t> bridge;          // capillary slot (issue 5): 1 while a bridge lives
-  // per-step outputs
-  std::array<std::vector<double>, 3> f;      // total force on j (normal + shear)
-  std::array<std::vector<double>, 3> c;      // n x F_s (for torques)
-  std::vector<double> fn;                    // normal force magnitude
-  std::vector<double> h;                     // half overlap
+  // per-step outputs, one cache line per pair for the gather (zero for pairs not in contact)
+  struct alignas(64) Out {
+    double fx = 0, fy = 0, fz = 0;  // total force on j (normal + shear)
+    double cx = 0, cy = 0, cz = 0;  // n x F_s (torques: -(r - h) c on both spheres)
+    double h = 0;                   // half overlap
+    double fn = 0;                  // normal force magnitude
+  };
+  std::vector<Out> out;
   // per-particle CSR: entries 2*pair + (particle is j)
   std::vector<std::int32_t> off, ent;
+  // force-pass layout (see Engine::force_kernel): pair offset of each fixed particle chunk, and
+  // per particle the "boundary" pairs where it is j and i lies in an earlier chunk
+  std::vector<std::int32_t> pchunk, boff, bent;
   std::size_t size() const { return i.size(); }
   void resize(std::size_t n);
 };
@@ -134,6 +143,7 @@ class Engine {
 
   void build_list();
   bool list_invalid() const;
+  void index_pairs();  // CSR and force-pass layout from pairs.i / pairs.j (after a build or restore)
   // Request the stress / stiffness / unbalanced-force sums in the next force passes.
   bool want_sums_ = true;
   double rmax_cache_ = 0.0, skin_cache_ = 0.0;  // set at list build (part of the checkpoint)
@@ -147,11 +157,19 @@ class Engine {
  private:
   template <class Model, bool Stress>
   void force_kernel(const Model& model);
-  void gather();
+  struct alignas(64) FT { double fx, fy, fz, tx, ty, tz, p0, p1; };
+  std::vector<FT> ft_;
   std::vector<std::array<double, 16>> chunk_;  // per-chunk reduction scratch
+  // Packed kinematics snapshot for the pair kernel (refreshed every force pass from the SoA
+  // state): one random access per partner instead of ten.
+  struct alignas(32) KPos { double sx, sy, sz, r; };
+  struct alignas(64) KVel { double vx, vy, vz, p0, wx, wy, wz, p1; };
+  std::vector<KPos> kpos_;
+  std::vector<KVel> kvel_;
 };
 
-// Fixed chunk count for reductions: independent of the thread count.
+// Fixed chunk counts: independent of the thread count (list build; force pass and reductions).
 inline constexpr int kChunks = 128;
+inline constexpr int kPartChunks = 16;
 
 }  // namespace munsat::runtime

@@ -391,8 +391,8 @@ void Runner::read_checkpoint(const std::string& path) {
   for (int d = 0; d < 3; ++d) { b.vec(Q.shift[d]); b.vec(Q.fs[d]); b.vec(Q.nprev[d]); }
   b.vec(Q.touching); b.vec(Q.bridge); b.vec(Q.off); b.vec(Q.ent);
   const std::size_t np = Q.i.size();
-  for (int d = 0; d < 3; ++d) { Q.f[d].assign(np, 0.0); Q.c[d].assign(np, 0.0); }
-  Q.fn.assign(np, 0.0); Q.h.assign(np, 0.0);
+  Q.out.assign(np, Pairs::Out{});
+  eng.index_pairs();
   b.mat(eng.H); b.mat(eng.L); b.mat(eng.Href);
   std::uint8_t u8 = 0;
   b.pod(eng.dt); b.pod(eng.time); b.pod(eng.step); b.pod(eng.n_rebuilds);
@@ -503,9 +503,9 @@ void Runner::write_vtk() {
     for (std::size_t k = 0; k < cs.size(); ++k) o << "3\n";
     o << "</DataArray></Cells>\n<CellData Scalars=\"normal_force\" Vectors=\"force\">\n"
       << "<DataArray type=\"Float64\" Name=\"normal_force\" format=\"ascii\">\n";
-    for (std::size_t k : cs) o << fmt::format("{:.9g}\n", eng.pairs.fn[k]);
+    for (std::size_t k : cs) o << fmt::format("{:.9g}\n", eng.pairs.out[k].fn);
     o << "</DataArray><DataArray type=\"Float64\" Name=\"force\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-    for (std::size_t k : cs) o << fmt::format("{:.9g} {:.9g} {:.9g}\n", eng.pairs.f[0][k], eng.pairs.f[1][k], eng.pairs.f[2][k]);
+    for (std::size_t k : cs) o << fmt::format("{:.9g} {:.9g} {:.9g}\n", eng.pairs.out[k].fx, eng.pairs.out[k].fy, eng.pairs.out[k].fz);
     o << "</DataArray></CellData>\n</Piece></UnstructuredGrid></VTKFile>\n";
   }
   frame_times.push_back(eng.time);
@@ -544,8 +544,8 @@ int Runner::run() {
     csv_ = std::make_unique<std::ofstream>(path_join(sc.out_dir, sc.csv), std::ios::out | mode);
     if (!*csv_) throw InputError("output.csv", path_join(sc.out_dir, sc.csv), "a writable path");
   }
-  wall0_ = last_progress_ = wall_now();
-  step_at_progress_ = eng.step;
+  wall0_ = last_progress_ = stage_wall0_ = wall_now();
+  step_at_progress_ = stage_step0_ = eng.step;
   const std::string ck = checkpoint_path();
   while (!st.finished_all) {
     if (!st.started) {
@@ -605,8 +605,9 @@ int Runner::run() {
   if (!opt.quiet && !stage_ends_.empty()) {
     const Measure& m = stage_ends_.back();
     const double wall = wall_now() - wall0_;
-    fmt::print("munsat-run: finished {} stages, {} steps in {:.2f} s ({:.0f} steps/s, {} list builds)\n",
-               sc.stages.size(), eng.step, wall, wall > 0 ? static_cast<double>(eng.step) / wall : 0.0, eng.n_rebuilds);
+    fmt::print("munsat-run: finished {} stages, {} steps in {:.2f} s ({:.0f} steps/s, {} list builds, {} pairs in the list)\n",
+               sc.stages.size(), eng.step, wall, wall > 0 ? static_cast<double>(eng.step) / wall : 0.0, eng.n_rebuilds,
+               eng.pairs.size());
     fmt::print("  final: p_cont = {:.3f} kPa, q_cont = {:.3f} kPa, porosity = {:.4f}, coordination = {:.3f} "
                "(mechanical {:.3f}, {} rattlers of {}), ||eps|| = {:.4g}, eps_v = {:.4g}\n",
                m.p / 1e3, m.q / 1e3, m.porosity, m.z, m.z_mech, m.n_rattlers, eng.p.size(), m.eps_norm, m.eps_v);

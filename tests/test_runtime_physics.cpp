@@ -92,7 +92,7 @@ TEST(RuntimePhysics, SlidingStartsExactlyAtCoulombLimit) {
                                  e.pairs.fs[2][0] * e.pairs.fs[2][0]);
     const double expect = std::min(static_cast<double>(k) * inc, cap);
     EXPECT_NEAR(fsn, expect, 1e-12 * cap) << "step " << k;
-    EXPECT_NEAR(e.pairs.fn[0], fn, 1e-9 * fn);
+    EXPECT_NEAR(e.pairs.out[0].fn, fn, 1e-9 * fn);
     // the shear force on j opposes its contact point's motion (-y) -> +y, sign by pair order
     const double sgn = e.pairs.j[0] == static_cast<std::int32_t>(j) ? 1.0 : -1.0;
     EXPECT_GT(sgn * e.pairs.fs[1][0], 0.0);

@@ -218,15 +218,14 @@ std::shared_ptr<const PairCurve> TableSlice::curve(double r, double ustar) const
     dv[j] = v[j] * q(ts::kDVolumeDs);
   }
   const double h = 1.0 / c->n_seg;
-  c->force.resize(ng - 1);
-  c->volume.resize(ng - 1);
+  c->segments.resize(ng - 1);
   for (std::size_t j = 0; j + 1 < ng; ++j) {
     if (req_.method == Method::kCubic) {
-      c->force[j] = interp::hermite(f[j], f[j + 1], df[j] * h, df[j + 1] * h);
-      c->volume[j] = interp::hermite(v[j], v[j + 1], dv[j] * h, dv[j + 1] * h);
+      c->segments[j].force = interp::hermite(f[j], f[j + 1], df[j] * h, df[j + 1] * h);
+      c->segments[j].volume = interp::hermite(v[j], v[j + 1], dv[j] * h, dv[j + 1] * h);
     } else {
-      c->force[j] = interp::linear_segment(f[j], f[j + 1]);
-      c->volume[j] = interp::linear_segment(v[j], v[j + 1]);
+      c->segments[j].force = interp::linear_segment(f[j], f[j + 1]);
+      c->segments[j].volume = interp::linear_segment(v[j], v[j + 1]);
     }
   }
   c->slice = shared_from_this();
@@ -265,8 +264,8 @@ BridgeProperties PairCurve::properties(double gap_star) const {
   p.ustar = ustar;
   p.gap = table_schema::gap_from_s(s, rupture_gap, min_gap);
   if (std::abs(p.gap) < 1e-15) p.gap = 0.0;
-  p.force = force[std::size_t(seg)](t);
-  p.volume = volume[std::size_t(seg)](t);
+  p.force = segments[std::size_t(seg)].force(t);
+  p.volume = segments[std::size_t(seg)].volume(t);
   p.delta1_deg = q(ts::kDelta1);
   p.delta2_deg = q(ts::kDelta2);
   p.neck_radius = q(ts::kNeckRadius);

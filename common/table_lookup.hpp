@@ -16,10 +16,13 @@
 //                 and one cubic (force_star).
 // Interpolation coordinates: theta in degrees, log u*, log r, and s (uniform); interpolated
 // values: log d_rupt, log F*, log V* (all > 0; near-linear in log u*), the rest as they are.
-// "cubic" is the
-// 4-point Lagrange cubic per axis in theta, log u*, log r, and cubic Hermite in s using
-// dforce_ds / dvolume_ds (4-point Lagrange in s for the other quantities); "linear" is
-// multilinear in the same coordinates.
+// "cubic": Lagrange through 6 nodes per axis (interp::kCrossPoints; quintic) in theta, log u*,
+// log r -- done once per slice / pair class, never per step -- and cubic Hermite in s with the
+// table's exact d/ds of F* and V* (6-point Lagrange in s for the other quantities, output only).
+// "linear": multilinear in the same coordinates and values.
+// Why log d_rupt matters: near the fold F* - F*_rupt ~ sqrt(d_rupt - d), so an error eps in the
+// interpolated d_rupt costs ~sqrt(eps) in F* right at rupture; log d_rupt is near-linear in
+// log u* and its interpolation error is ~20x smaller than that of d_rupt itself.
 //
 // Gap conventions (documented results, never extrapolation):
 //   gap >= d_rupt           : no bridge (ruptured() is true; force_star returns the value at rupture)
@@ -61,7 +64,12 @@ struct PairCurve {
   double x_max = 1.0;        // largest s^2 used: 1, or the s^2 of contact when d_min < 0
   double n_seg = 1.0;        // number of s segments (n_gap - 1), as a double
   int last_seg = 0;          // n_seg - 1
-  std::vector<interp::Cubic> force, volume;  // one per s segment
+  // One per s segment, F* and V* side by side: a segment is 64 bytes, one cache line, so a
+  // force-and-volume evaluation touches one line of the curve.
+  struct Segment {
+    interp::Cubic force, volume;
+  };
+  std::vector<Segment> segments;
   interp::Stencil stencil_u, stencil_r;      // into the slice, for properties()
   std::shared_ptr<const TableSlice> slice;   // keeps the slice alive for properties()
 
@@ -79,20 +87,21 @@ struct PairCurve {
     int i;
     double t;
     locate(gap_star, i, t);
-    return force[static_cast<std::size_t>(i)](t);
+    return segments[static_cast<std::size_t>(i)].force(t);
   }
   void force_volume_star(double gap_star, double& f, double& v) const {
     int i;
     double t;
     locate(gap_star, i, t);
-    f = force[static_cast<std::size_t>(i)](t);
-    v = volume[static_cast<std::size_t>(i)](t);
+    const Segment& sg = segments[static_cast<std::size_t>(i)];
+    f = sg.force(t);
+    v = sg.volume(t);
   }
   double volume_star(double gap_star) const {
     int i;
     double t;
     locate(gap_star, i, t);
-    return volume[static_cast<std::size_t>(i)](t);
+    return segments[static_cast<std::size_t>(i)].volume(t);
   }
   // Every quantity of the table at this gap (dimensionless; gap conventions above). For a gap
   // beyond rupture it returns the bridge at rupture: check ruptured() first.
@@ -171,7 +180,10 @@ class PairBridge {
 // A wet scene: one material (gamma, theta), one capillary pressure at a time, radii in
 // [radius_min, radius_max]. pair() caches one PairCurve per (R1, R2) class (thread-safe).
 // set_capillary_pressure() rebuilds the slice (and clears the cache); pairs made before keep
-// their old curve, so re-create them after a change of u_c.
+// their old curve, so re-create them after a change of u_c. pair() may be called from several
+// threads at once; set_capillary_pressure() must not run concurrently with pair(). The cache is
+// keyed on the exact radii: with a continuous size distribution each pair gets its own curve
+// (~1.5 KB at the default n_gap), which bench_lookup measures as the worst case.
 class SceneLookup {
  public:
   struct Scene {

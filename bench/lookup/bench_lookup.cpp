@@ -1,5 +1,7 @@
 // bench_lookup: ns per evaluation of F* (and F*, V* together) in a DEM-shaped loop: many wet
 // pairs, each with its fixed r and u* (its PairBridge built once), the gaps varying per step.
+// Radii are drawn from a continuous distribution, so every pair has its own curve (the worst
+// case for memory: ~1.5 KB per pair); 1000 pairs fit in cache, 100000 do not.
 //   bench_lookup --table FILE.h5 [google-benchmark flags]   (default table: out/water_glass.h5)
 #include <benchmark/benchmark.h>
 
@@ -24,11 +26,11 @@ struct Scene {
 };
 
 Scene make_scene(interp::Method m, std::size_t n_pairs) {
-  // Glass beads 50..500 um in water at u_c = 10 kPa..: u* = u_c R2/gamma spans ~7..70 here.
+  // Glass beads of radius 50..500 um in water at u_c = 10 kPa: u* = u_c R2/gamma spans ~7..70, r 1..10.
   SceneLookup::Scene sc;
   sc.surface_tension = 0.073;
   sc.theta_deg = 17.3;  // between table nodes: the slice interpolates in theta
-  sc.capillary_pressure = 1.0e3;
+  sc.capillary_pressure = 1.0e4;  // Pa
   sc.radius_min = 50e-6;
   sc.radius_max = 500e-6;
   sc.method = m;
@@ -102,8 +104,8 @@ int main(int argc, char** argv) {
   int n = int(rest.size());
   for (auto m : {interp::Method::kLinear, interp::Method::kCubic}) {
     const std::string name = interp::method_name(m);
-    benchmark::RegisterBenchmark(("force/" + name).c_str(), BM_force, m)->Arg(1000)->Arg(100000);
-    benchmark::RegisterBenchmark(("force_volume/" + name).c_str(), BM_force_volume, m)->Arg(1000)->Arg(100000);
+    benchmark::RegisterBenchmark(("force/" + name).c_str(), BM_force, m)->Arg(1000)->Arg(10000)->Arg(100000);
+    benchmark::RegisterBenchmark(("force_volume/" + name).c_str(), BM_force_volume, m)->Arg(1000)->Arg(10000)->Arg(100000);
   }
   benchmark::Initialize(&n, rest.data());
   benchmark::RunSpecifiedBenchmarks();

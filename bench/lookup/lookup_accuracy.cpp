@@ -175,7 +175,7 @@ int main(int argc, char** argv) {
         gs.push_back(s.gap);
       }
       // Time: DEM-shaped loop over the curves, each with a few gaps.
-      const std::size_t nc = curves.size(), reps = 200;
+      const std::size_t nc = curves.size(), reps = 2000;
       std::vector<const PairCurve*> raw(nc);
       for (std::size_t i = 0; i < nc; ++i) raw[i] = curves[i].get();
       const double ns = time_ns([&](std::size_t i) {
@@ -210,11 +210,35 @@ int main(int argc, char** argv) {
       const double ns = time_ns([&](std::size_t i) {
         const Sample& s = samples[i % n];
         return cf.f(s.r, s.theta * 0.017453292519943295, s.volume, s.gap * (0.999 - 1e-4 * double(i / n % 8)));
-      }, n * 200);
+      }, n * 2000);
       nlohmann::json j = all.json();
       j["within_validity"] = valid.json();
       j["ns_per_eval"] = ns;
       out[cf.name] = j;
+    }
+    // The direct solve itself at the table's tolerance (and a looser one) against the reference
+    // (rel_tol 1e-11): its error and its time per stable_at_gap call (family built beforehand).
+    for (double tol : {1e-8, table.meta.rel_tol > 0 ? table.meta.rel_tol : 1e-10}) {
+      Stats st;
+      double ns = 0;
+      std::size_t calls = 0;
+      const std::size_t nfam = std::min<std::size_t>(families, 60);
+      for (std::size_t i = 0; i < nfam; ++i) {
+        const Fam& f = fams[i];
+        tablegen::BridgeFamily fam({f.r, f.theta, f.ustar}, tablegen::SolverAccuracy{tol});
+        for (const Sample& s : per[i]) {
+          const auto t0 = std::chrono::steady_clock::now();
+          const auto b = fam.stable_at_gap(s.gap);
+          ns += std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
+          ++calls;
+          if (b) st.add(s, b->force, b->volume);
+          else ++st.rupture_mismatch;
+        }
+      }
+      nlohmann::json j = st.json();
+      j["ns_per_eval"] = calls ? ns / double(calls) : 0.0;
+      j["rel_tol"] = tol;
+      out[tol == 1e-8 ? "direct_rel_tol_1e-8" : "direct_table_tol"] = j;
     }
     std::printf("%s\n", out.dump(2).c_str());
   } catch (const std::exception& e) {

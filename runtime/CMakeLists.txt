@@ -4,7 +4,7 @@ target_link_libraries(munsat_runtime PUBLIC munsat_common Eigen3::Eigen fmt::fmt
   OpenMP::OpenMP_CXX CLI11::CLI11)
 target_include_directories(munsat_runtime PUBLIC ${MUNSAT_SOURCE_ROOT})
 # The hot loops: -O3 in Release (CMake's default Release flags are already -O3; kept explicit).
-target_compile_options(munsat_runtime PRIVATE $<$<CONFIG:Release>:-O3>)
+target_compile_options(munsat_runtime PRIVATE $<$<CONFIG:Release>:-O3> -fno-math-errno)
 
 add_executable(munsat-run main.cpp)
 target_link_libraries(munsat-run PRIVATE munsat_runtime)

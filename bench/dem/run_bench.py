@@ -100,7 +100,7 @@ fix integr all nve/sphere
 fix shear all deform 1 x erate {-rate:g} y erate {rate / 2:g} z erate {rate / 2:g} remap x
 compute cc all contact/atom
 compute nc all reduce sum c_cc
-thermo_style custom step atoms c_nc press
+thermo_style custom step atoms ke c_nc
 thermo_modify norm no
 thermo {steps}
 run {warm}
@@ -114,17 +114,20 @@ def parse_liggghts(out):
     if len(loops) < 2:
         raise SystemExit("LIGGGHTS output without two 'Loop time' lines:\n" + out[-2000:])
     wall, procs, steps = float(loops[-1][0]), int(loops[-1][1]), int(loops[-1][2])
-    # last thermo line before the final Loop time: step atoms c_nc press
+    # last thermo line before the final Loop time: step atoms ke c_nc (c_nc counts each contact twice)
     block = out[:out.rfind("Loop time")]
     rows = re.findall(r"^\s*(\d+)\s+(\d+)\s+([0-9.eE+-]+)\s+([0-9.eE+-]+)\s*$", block, re.M)
-    nc = float(rows[-1][2]) / 2 if rows else float("nan")
-    press = float(rows[-1][3]) if rows else float("nan")
-    return wall, procs, steps, nc, press
+    nc = float(rows[-1][3]) / 2 if rows else float("nan")
+    return wall, procs, steps, nc, float("nan")
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--munsat", default=os.path.join(ROOT, "build-dem", "runtime", "munsat-run"))
+    ap.add_argument("--munsat", default=os.path.join(ROOT, "build-dem", "runtime", "munsat-run"),
+                    help="munsat-run binary; a comma list measures several builds (ratios use the first)")
+    ap.add_argument("--repeat", type=int, default=2, help="runs per configuration; the fastest is kept")
+    ap.add_argument("--omp-wait-policy", default="passive",
+                    help="OMP_WAIT_POLICY for munsat-run and YADE (passive suits a shared machine)")
     ap.add_argument("--steps", type=int, default=1000)
     ap.add_argument("--warm", type=int, default=20)
     ap.add_argument("--rate", type=float, default=20.0)
@@ -137,6 +140,8 @@ def main():
     threads = [int(t) for t in a.threads.split(",")]
     skip = set(s for s in a.skip.split(",") if s)
     packing = os.path.join(a.work, "packing.txt")
+    binaries = [b for b in a.munsat.split(",") if b]
+    a.munsat = binaries[0]
     if not os.path.exists(packing):
         out, wall = run([a.munsat, os.path.join(HERE, "prepare.toml"), "--threads", "1", "--export-packing", packing,
                          "--set", "output.progress_interval=10"], a.work, log=os.path.join(a.work, "prepare.log"))
@@ -145,56 +150,72 @@ def main():
     H, rows = read_packing(packing)
     n = len(rows)
     results = []
-    env1 = {"OMP_PROC_BIND": "false"}
+    env1 = {"OMP_PROC_BIND": "false", "OMP_WAIT_POLICY": a.omp_wait_policy}
 
-    # munsat-run
+    def best(runs):
+        return min(runs, key=lambda r: r["wall_s"])
+
+    # munsat-run (one or several builds)
     dt = None
     nc_munsat = None
-    for t in threads:
-        out, wall_total = run([a.munsat, os.path.join(HERE, "shear.toml"), "--threads", str(t),
-                               "--set", f"particles.file={packing}", "--set", f"stage.0.max_steps={a.steps}",
-                               "--set", f"stage.0.rate={a.rate}"], a.work, env=env1,
-                              log=os.path.join(a.work, f"munsat_{t}.log"))
-        m = re.search(r"stage 0 strain_path: start at step \d+, dt ([0-9.eE+-]+) s", out)
-        dt = float(m.group(1))
-        m = re.search(r"stage 0 strain_path: done at step (\d+).*?p ([0-9.eE+-]+) kPa.*?coordination ([0-9.]+).*?"
-                      r"wall ([0-9.eE+-]+) s, ([0-9.eE+-]+) steps/s, (\d+) contacts", out)
-        steps, p_kpa, z, wall, _, nc = int(m.group(1)), float(m.group(2)), float(m.group(3)), float(m.group(4)), \
-            float(m.group(5)), int(m.group(6))
-        nc_munsat = nc_munsat or nc
-        results.append({"code": "munsat-run", "threads": t, "steps": steps, "wall_s": wall, "contacts": nc,
-                        "p_Pa": p_kpa * 1e3, "cores": t})
-        print(f"  munsat-run {t} thread(s): {steps} steps in {wall:.3f} s, {nc} contacts, p = {p_kpa:.3f} kPa, Z = {z}")
+    for bi, binary in enumerate(binaries):
+        label = "munsat-run" if bi == 0 else f"munsat-run ({os.path.basename(os.path.dirname(os.path.dirname(binary)))})"
+        for t in threads:
+            runs = []
+            for rep in range(a.repeat):
+                out, wall_total = run([binary, os.path.join(HERE, "shear.toml"), "--threads", str(t),
+                                       "--set", f"particles.file={packing}", "--set", f"stage.0.max_steps={a.steps}",
+                                       "--set", f"stage.0.rate={a.rate}"], a.work, env=env1,
+                                      log=os.path.join(a.work, f"munsat{bi}_{t}_{rep}.log"))
+                m = re.search(r"stage 0 strain_path: start at step \d+, dt ([0-9.eE+-]+) s", out)
+                dt = float(m.group(1))
+                m = re.search(r"stage 0 strain_path: done at step (\d+).*?p ([0-9.eE+-]+) kPa.*?coordination ([0-9.]+).*?"
+                              r"wall ([0-9.eE+-]+) s, ([0-9.eE+-]+) steps/s, (\d+) contacts", out)
+                steps, p_kpa, z, wall, nc = int(m.group(1)), float(m.group(2)), float(m.group(3)), float(m.group(4)), \
+                    int(m.group(6))
+                nc_munsat = nc_munsat or nc
+                runs.append({"code": label, "threads": t, "steps": steps, "wall_s": wall, "contacts": nc,
+                             "p_Pa": p_kpa * 1e3, "cores": t})
+                print(f"  {label} {t} thread(s): {steps} steps in {wall:.3f} s, {nc} contacts, p = {p_kpa:.3f} kPa, Z = {z}")
+            results.append(best(runs))
 
     if "liggghts" not in skip:
         inp, kn = write_liggghts(a.work, H, rows, dt, a.steps, a.warm, a.rate)
         for t in threads:
-            cmd = ["liggghts", "-in", "in.shear", "-log", f"log.liggghts_{t}", "-echo", "none", "-screen", "both"]
+            cmd = ["liggghts", "-in", "in.shear", "-log", f"log.liggghts_{t}", "-echo", "none"]
             env = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1", "OMPI_MCA_btl_vader_single_copy_mechanism": "none"}
             if t > 1:
                 cmd = ["mpirun", "--oversubscribe", "-np", str(t)] + cmd
-            out, _ = run(cmd, a.work, env=env, log=os.path.join(a.work, f"liggghts_{t}.out"))
-            wall, procs, steps, nc, press = parse_liggghts(out)
-            results.append({"code": "LIGGGHTS", "threads": procs, "steps": steps, "wall_s": wall, "contacts": nc,
-                            "p_Pa": press, "cores": procs})
-            print(f"  LIGGGHTS {procs} proc(s): {steps} steps in {wall:.3f} s, {nc:.0f} contacts, press {press:.4g} Pa")
+            runs = []
+            for rep in range(a.repeat):
+                out, _ = run(cmd, a.work, env=env, log=os.path.join(a.work, f"liggghts_{t}_{rep}.out"))
+                wall, procs, steps, nc, press = parse_liggghts(out)
+                runs.append({"code": "LIGGGHTS", "threads": procs, "steps": steps, "wall_s": wall, "contacts": nc,
+                             "p_Pa": float("nan"), "cores": procs})
+                print(f"  LIGGGHTS {procs} proc(s): {steps} steps in {wall:.3f} s, {nc:.0f} contacts")
+            results.append(best(runs))
 
     if "yade" not in skip:
         for t in threads:
-            env = {"PACKING": packing, "STEPS": str(a.steps), "WARM": str(a.warm), "DT": repr(dt), "RATE": repr(a.rate)}
-            out, _ = run(["yade", f"-j{t}", "-n", "-x", os.path.join(HERE, "yade_shear.py")], a.work, env=env,
-                         log=os.path.join(a.work, f"yade_{t}.out"))
-            line = [l for l in out.splitlines() if l.startswith("RESULT ")][-1]
-            r = json.loads(line[len("RESULT "):])
-            r.update({"code": "YADE", "threads": t, "cores": t})
-            results.append(r)
-            print(f"  YADE {t} thread(s): {r['steps']} steps in {r['wall_s']:.3f} s, {r['contacts']} contacts, "
-                  f"p = {r['p_Pa'] / 1e3:.3f} kPa")
+            env = {"PACKING": packing, "STEPS": str(a.steps), "WARM": str(a.warm), "DT": repr(dt), "RATE": repr(a.rate),
+                   "OMP_WAIT_POLICY": a.omp_wait_policy}
+            runs = []
+            for rep in range(a.repeat):
+                out, _ = run(["yade", f"-j{t}", "-n", "-x", os.path.join(HERE, "yade_shear.py")], a.work, env=env,
+                             log=os.path.join(a.work, f"yade_{t}_{rep}.out"))
+                line = [l for l in out.splitlines() if l.startswith("RESULT ")][-1]
+                r = json.loads(line[len("RESULT "):])
+                r.update({"code": "YADE", "threads": t, "cores": t})
+                runs.append(r)
+                print(f"  YADE {t} thread(s): {r['steps']} steps in {r['wall_s']:.3f} s, {r['contacts']} contacts, "
+                      f"p = {r['p_Pa'] / 1e3:.3f} kPa")
+            results.append(best(runs))
 
     for r in results:
         r["contact_steps_per_s"] = nc_munsat * r["steps"] / r["wall_s"]
         r["per_core"] = r["contact_steps_per_s"] / r["cores"]
     by = {(r["code"], r["threads"]): r for r in results}
+    prim = "munsat-run"
     os.makedirs(a.results, exist_ok=True)
     csv = os.path.join(a.results, "dem_throughput.csv")
     with open(csv, "w") as f:
@@ -235,8 +256,8 @@ def main():
         m1, m2 = by.get(("munsat-run", 1)), by.get(("munsat-run", 2))
         if m1 and m2:
             f.write(f"\nmunsat-run speed-up 2 threads / 1 thread: {m1['wall_s'] / m2['wall_s']:.2f}\n")
-        f.write("\nNotes: LIGGGHTS's `press` includes the kinetic part and uses its own sign convention (positive in "
-                "compression); its hooke/stiffness k_n is one constant (E * mean radius), munsat-run and YADE use "
+        f.write(f"\nOMP_WAIT_POLICY={a.omp_wait_policy} for munsat-run and YADE; best of {a.repeat} runs per configuration.\n")
+        f.write("\nNotes: LIGGGHTS's hooke/stiffness k_n is one constant (E * mean radius), munsat-run and YADE use "
                 "2 E R1 R2/(R1 + R2) per pair (+-5 % radii). LIGGGHTS has no Cundall damping (gamma_n = gamma_t = 0 here). "
                 "Raw logs are in the work directory.\n")
     print(open(md).read())

@@ -244,6 +244,7 @@ void Engine::build_list() {
   }
   pairs = std::move(np_);
   index_pairs();
+  kin_valid_ = false;
   need_build = false;
   ++n_rebuilds;
 }
@@ -326,13 +327,17 @@ void Engine::force_kernel(const Model& mdl) {
   const auto& tang = mdl.tangential;
   const bool want = want_sums_;
 
+  const bool pack = !kin_valid_;
 #pragma omp parallel if (n > 1000)
   {
-    // packed kinematics snapshot
+    // packed kinematics snapshot (integrate() writes it; needed after a build, a restore or a
+    // direct change of the state)
+    if (pack) {
 #pragma omp for schedule(static)
-    for (std::size_t k = 0; k < n; ++k) {
-      KP[k] = {p.s[0][k], p.s[1][k], p.s[2][k], p.r[k]};
-      KV[k] = {p.v[0][k], p.v[1][k], p.v[2][k], 0.0, p.w[0][k], p.w[1][k], p.w[2][k], 0.0};
+      for (std::size_t k = 0; k < n; ++k) {
+        KP[k] = {p.s[0][k], p.s[1][k], p.s[2][k], p.r[k]};
+        KV[k] = {p.v[0][k], p.v[1][k], p.v[2][k], 0.0, p.w[0][k], p.w[1][k], p.w[2][k], 0.0};
+      }
     }
     // pair forces, chunk by chunk: own pairs summed directly, boundary pairs stored
 #pragma omp for schedule(static)
@@ -499,6 +504,11 @@ void Engine::integrate() {
   double* __restrict Q[4] = {p.q[0].data(), p.q[1].data(), p.q[2].data(), p.q[3].data()};
   const double* __restrict IM = p.inv_m.data();
   const double* __restrict II = p.inv_I.data();
+  const double* __restrict RR = p.r.data();
+  kpos_.resize(n);
+  kvel_.resize(n);
+  KPos* __restrict KP = kpos_.data();
+  KVel* __restrict KV = kvel_.data();
   double maxd2 = 0.0;
 #pragma omp parallel for schedule(static) reduction(max : maxd2) if (n > 1000)
   for (std::size_t i = 0; i < n; ++i) {
@@ -522,6 +532,8 @@ void Engine::integrate() {
     const double s1 = S[1][i] + i10 * vv[0] + i11 * vv[1] + i12 * vv[2];
     const double s2 = S[2][i] + i20 * vv[0] + i21 * vv[1] + i22 * vv[2];
     S[0][i] = s0; S[1][i] = s1; S[2][i] = s2;
+    KP[i] = {s0, s1, s2, RR[i]};
+    KV[i] = {vv[0], vv[1], vv[2], 0.0, ww[0], ww[1], ww[2], 0.0};
     const double d0 = s0 - R[0][i], d1 = s1 - R[1][i], d2_ = s2 - R[2][i];
     const double x0 = n00 * d0 + n01 * d1 + n02 * d2_, x1 = n10 * d0 + n11 * d1 + n12 * d2_,
                  x2 = n20 * d0 + n21 * d1 + n22 * d2_;
@@ -538,6 +550,7 @@ void Engine::integrate() {
     Q[0][i] = qw * qn; Q[1][i] = qx * qn; Q[2][i] = qy * qn; Q[3][i] = qz * qn;
   }
   H = Hn;
+  kin_valid_ = true;
   max_disp = std::sqrt(maxd2);
   time += dt;
   ++step;

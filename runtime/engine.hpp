@@ -144,6 +144,9 @@ class Engine {
   void build_list();
   bool list_invalid() const;
   void index_pairs();  // CSR and force-pass layout from pairs.i / pairs.j (after a build or restore)
+  // integrate() refreshes the packed kinematics snapshot of the force pass; code that changes
+  // p.s / p.v / p.w / p.r directly after an integrate() must call this before compute_forces().
+  void invalidate_kinematics() { kin_valid_ = false; }
   // Request the stress / stiffness / unbalanced-force sums in the next force passes.
   bool want_sums_ = true;
   double rmax_cache_ = 0.0, skin_cache_ = 0.0;  // set at list build (part of the checkpoint)
@@ -166,6 +169,7 @@ class Engine {
   struct alignas(64) KVel { double vx, vy, vz, p0, wx, wy, wz, p1; };
   std::vector<KPos> kpos_;
   std::vector<KVel> kvel_;
+  bool kin_valid_ = false;
 };
 
 // Fixed chunk counts: independent of the thread count (list build; force pass and reductions).

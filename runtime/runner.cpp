@@ -100,6 +100,7 @@ void Runner::init_particles() {
     eng.p.add(s, P[3], sc.density, static_cast<std::int64_t>(k));
   }
   eng.need_build = true;
+  eng.invalidate_kinematics();
   eng.update_dt();
 }
 
@@ -156,6 +157,7 @@ void Runner::generate(const StageSpec& s) {
   eng.L.setZero();
   for (std::size_t k = 0; k < n; ++k) eng.p.add(xs[k] / Lc, r[k], sc.density, static_cast<std::int64_t>(k));
   eng.need_build = true;
+  eng.invalidate_kinematics();
   eng.update_dt();
 }
 
@@ -393,6 +395,7 @@ void Runner::read_checkpoint(const std::string& path) {
   const std::size_t np = Q.i.size();
   Q.out.assign(np, Pairs::Out{});
   eng.index_pairs();
+  eng.invalidate_kinematics();
   b.mat(eng.H); b.mat(eng.L); b.mat(eng.Href);
   std::uint8_t u8 = 0;
   b.pod(eng.dt); b.pod(eng.time); b.pod(eng.step); b.pod(eng.n_rebuilds);

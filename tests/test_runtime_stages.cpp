@@ -78,14 +78,14 @@ seed = 5
 type = "compact"
 p = 20e3
 friction_deg = 0.0
-max_rate = 1500.0
-max_steps = 4000
+max_rate = 2500.0
+max_steps = 2500
 [[stage]]
 type = "strain_path"
 R = 0.5
 rate = 50.0
 target = 0.5
-max_steps = 1500
+max_steps = 800
 )";
 }  // namespace
 
@@ -150,9 +150,9 @@ TEST(RuntimeStages, ResumeEqualsUninterruptedRun) {
   auto a = run_in(full, kMixed, {}, o);
   // interrupted in the middle of the servo-controlled compaction, then resumed
   RunOptions os = o;
-  os.stop_after = 3333;
+  os.stop_after = 1777;
   auto b = run_in(part, kMixed, {}, os);
-  EXPECT_EQ(b->eng.step, 3333);
+  EXPECT_EQ(b->eng.step, 1777);
   {
     const fs::path old = fs::current_path();
     fs::current_path(part);

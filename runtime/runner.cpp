@@ -273,7 +273,28 @@ Measure Runner::measure() {
   return m;
 }
 
+namespace {
+const std::vector<std::string>& h5_columns() {
+  static const std::vector<std::string> c = {
+      "step", "time_s", "stage", "eps1", "eps2", "eps3", "eps_norm", "eps_v", "p_cont_Pa", "q_cont_Pa",
+      "p_cont_normal_Pa", "q_cont_normal_Pa", "p_cont_shear_Pa", "q_cont_shear_Pa", "s11_Pa", "s12_Pa", "s13_Pa",
+      "s21_Pa", "s22_Pa", "s23_Pa", "s31_Pa", "s32_Pa", "s33_Pa", "porosity", "volume_m3", "coordination",
+      "coordination_mech", "n_contacts", "n_rattlers", "unbalanced", "kinetic_J", "dt_s"};
+  return c;
+}
+}  // namespace
+
 void Runner::write_row(const Measure& m) {
+  if (h5_) {
+    std::vector<double> v = {static_cast<double>(m.step), m.time, static_cast<double>(m.stage), m.eps[0], m.eps[1],
+                             m.eps[2], m.eps_norm, m.eps_v, m.p, m.q, m.p_n, m.q_n, m.p_t, m.q_t};
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) v.push_back(m.sigma(a, b));
+    for (double x : {m.porosity, m.volume, m.z, m.z_mech, static_cast<double>(m.n_contacts),
+                     static_cast<double>(m.n_rattlers), m.unbalanced, m.kinetic, m.dt})
+      v.push_back(x);
+    h5_->append_row(v);
+  }
   if (!csv_) return;
   if (csv_header_needed_) {
     *csv_ << "step,time_s,stage,stage_type,eps1,eps2,eps3,eps_norm,eps_v,p_cont_Pa,q_cont_Pa,"
@@ -547,6 +568,7 @@ int Runner::run() {
     csv_ = std::make_unique<std::ofstream>(path_join(sc.out_dir, sc.csv), std::ios::out | mode);
     if (!*csv_) throw InputError("output.csv", path_join(sc.out_dir, sc.csv), "a writable path");
   }
+  if (!sc.hdf5.empty()) h5_ = std::make_unique<Hdf5Series>(path_join(sc.out_dir, sc.hdf5), h5_columns(), resumed_);
   wall0_ = last_progress_ = stage_wall0_ = wall_now();
   step_at_progress_ = stage_step0_ = eng.step;
   const std::string ck = checkpoint_path();

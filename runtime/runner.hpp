@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "runtime/engine.hpp"
+#include "runtime/hdf5_series.hpp"
 #include "runtime/scene.hpp"
 
 namespace munsat::runtime {
@@ -89,6 +90,7 @@ class Runner {
   void progress(const StageSpec& s, bool force);
   void read_checkpoint(const std::string& path);
   std::unique_ptr<std::ofstream> csv_;
+  std::unique_ptr<Hdf5Series> h5_;
   bool csv_header_needed_ = true;
   bool resumed_ = false;
   double wall0_ = 0.0, last_progress_ = 0.0, stage_wall0_ = 0.0;

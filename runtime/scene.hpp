@@ -58,6 +58,7 @@ struct Scene {
   // [output]
   std::string out_dir = ".";
   std::string csv = "timeseries.csv";
+  std::string hdf5;  // "" = none
   std::int64_t every = 1000;
   std::int64_t vtk_every = 0;
   std::string checkpoint = "checkpoint.bin";

@@ -179,3 +179,22 @@ TEST(LookupConventions, SceneInPhysicalUnits) {
   expect_input_error([&] { SceneLookup s2(table_file(), [&] { auto x = sc; x.radius_max = 1.0e-3; return x; }()); }, "grid.r");
   expect_input_error([&] { scene.pair(0.1e-3, 0.3e-3); }, "radius range");
 }
+
+TEST(LookupConventions, CurvesEndingAboveContactClampToTheirLastGap) {
+  // No curve of the solver ends above contact (the family extends the filling angles), so the
+  // d_min > 0 path is exercised on a synthetic copy: same values, min_gap moved to 0.2 d_rupt.
+  TableData t = table();
+  for (std::size_t c = 0; c < t.n_curves(); ++c) {
+    t.min_gap[c] = 0.2 * t.rupture_gap[c];
+    t.status[c] = int(ts::CurveStatus::kEndsAboveContact);
+  }
+  const auto c = TableSlice::from_data(t, SliceRequest{t.theta_deg[2], t.ustar[3], t.ustar[3], t.r[1], t.r[1]})
+                     ->curve(t.r[1], t.ustar[3]);
+  EXPECT_NEAR(c->min_gap, 0.2 * c->rupture_gap, 1e-15);
+  const double last = t.bridge[ts::kForce][t.point_index(3, 2, 1, t.n_gap() - 1)];
+  EXPECT_NEAR(c->force_star(c->min_gap), last, 1e-12 * last);
+  EXPECT_EQ(c->force_star(0.5 * c->min_gap), c->force_star(c->min_gap));
+  EXPECT_EQ(c->force_star(-1.0), c->force_star(c->min_gap));
+  EXPECT_NEAR(c->properties(0.0).gap, c->min_gap, 1e-15);
+  EXPECT_FALSE(c->ruptured(0.0));
+}

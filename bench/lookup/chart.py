@@ -23,7 +23,7 @@ import matplotlib.pyplot as plt
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 # Resolutions: (name, theta nodes, u* count, r count, n_gap). "default" is tables/water_glass.toml.
-THETA_DEFAULT = "[0.0, 3.0, 6.0, 9.0, 12.0, 15.0, 18.0, 21.0, 24.0, 27.0, 30.0, 33.0, 36.0, 39.0, 42.0, 44.0, 46.0, 48.0, 50.0, 52.0, 54.0, 56.0, 58.0, 60.0, 62.0, 64.0]"
+
 RESOLUTIONS = [
     ("coarse", "{ min = 0.0, max = 66.0, count = 12 }", 16, 6, 13),
     ("medium", "{ min = 0.0, max = 64.0, count = 17 }", 24, 8, 17),
@@ -71,11 +71,17 @@ def main():
                 spec = os.path.join(ROOT, "tables", "water_glass.toml")
             else:
                 spec = os.path.join(outdir, f"{name}.toml")
-                with open(spec, "w") as f:
-                    f.write(SPEC.format(name=name, theta=theta, nu=nu, nr=nr, ng=ng))
+                text = SPEC.format(name=name, theta=theta, nu=nu, nr=nr, ng=ng)
+                if not os.path.exists(spec) or open(spec).read() != text:  # keep the mtime otherwise
+                    with open(spec, "w") as f:
+                        f.write(text)
             if not os.path.exists(table) or os.path.getmtime(table) < os.path.getmtime(spec):
                 print(run([gen, "generate", "--spec", spec, "--out", table, "--threads", "2", "--quiet"]), file=sys.stderr)
-            out = run([acc, "--table", table, "--families", str(a.families), "--gaps", str(a.gaps), "--seed", str(a.seed)])
+            # The default domain (issue 3): theta in [0, 60] deg (the tables extend beyond 60 so
+            # that 60 gets a centred stencil), u* in [1, 5000], r in [1, 10].
+            out = run([acc, "--table", table, "--families", str(a.families), "--gaps", str(a.gaps), "--seed", str(a.seed),
+                       "--theta-min", "0", "--theta-max", "60", "--ustar-min", "1", "--ustar-max", "5000",
+                       "--r-min", "1", "--r-max", "10"])
             with open(jpath, "w") as f:
                 f.write(out)
         with open(jpath) as f:

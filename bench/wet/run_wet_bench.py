@@ -154,8 +154,8 @@ def main():
     for t in threads:
         if "munsat" in skip:
             break
-        runs = []
-        for k in range(a.repeat):
+        runs, wet_runs = [], []
+        for k in range(a.repeat):  # dry and wet interleaved
             out, _ = dem.run([a.munsat, os.path.join(ROOT, "bench", "dem", "shear.toml"), "--threads", str(t),
                               "--set", f"particles.file={packing}", "--set", f"stage.0.max_steps={a.steps}",
                               "--set", f"stage.0.rate={a.rate}"], a.work, env={"OMP_WAIT_POLICY": "passive"},
@@ -163,12 +163,9 @@ def main():
             dt_k, r = parse_munsat(out)
             dt = dt or dt_k
             runs.append(r)
-        r = best(runs)
-        nc_ref = nc_ref or r["contacts"]
-        add("munsat-run", False, t, r)
-        # SLOT: munsat-run wet (bench/wet/shear_wet.toml); pending until runtime/ has the wet model.
-        runs = []
-        for k in range(a.repeat):
+            # SLOT: munsat-run wet (bench/wet/shear_wet.toml); pending until runtime/ has the wet model.
+            if munsat_wet_note:
+                continue
             res = try_run([a.munsat, os.path.join(HERE, "shear_wet.toml"), "--threads", str(t),
                            "--set", f"particles.file={packing}", "--set", f"material.table={os.path.abspath(a.table)}",
                            "--set", f"stage.0.u_c={u_c!r}", "--set", f"stage.1.max_steps={a.steps}",
@@ -177,18 +174,21 @@ def main():
             if res is None:
                 log = open(os.path.join(a.work, f"munsat_wet_{t}_{k}.log")).read().strip().splitlines()
                 munsat_wet_note = "pending: " + (log[-1] if log else "munsat-run failed")
-                break
-            runs.append(parse_munsat(res[0])[1])
-        add("munsat-run", True, t, best(runs) if not munsat_wet_note else None, munsat_wet_note)
+                continue
+            wet_runs.append(parse_munsat(res[0])[1])
+        r = best(runs)
+        nc_ref = nc_ref or r["contacts"]
+        add("munsat-run", False, t, r)
+        add("munsat-run", True, t, best(wet_runs) if not munsat_wet_note else None, munsat_wet_note)
     if dt is None:
         dt = 5.95e-8
         print(f"no munsat-run dry run: dt = {dt} s")
 
     if "yade" not in skip:
         for t in threads:
-            for wet in (False, True):
-                runs = []
-                for k in range(a.repeat):
+            runs = {False: [], True: []}
+            for k in range(a.repeat):  # dry and wet interleaved: both see the same machine load
+                for wet in (False, True):
                     env = {"PACKING": packing, "STEPS": str(a.steps), "WARM": str(a.warm), "DT": repr(dt),
                            "RATE": repr(a.rate), "OMP_WAIT_POLICY": "passive"}
                     script = os.path.join(ROOT, "bench", "dem", "yade_shear.py")
@@ -198,24 +198,26 @@ def main():
                     out, _ = dem.run(["yade", f"-j{t}", "-n", "-x", script], a.work, env=env,
                                      log=os.path.join(a.work, f"yade_{'wet' if wet else 'dry'}_{t}_{k}.out"))
                     line = [l for l in out.splitlines() if l.startswith("RESULT ")][-1]
-                    runs.append(json.loads(line[len("RESULT "):]))
-                add("YADE", wet, t, best(runs))
+                    runs[wet].append(json.loads(line[len("RESULT "):]))
+            for wet in (False, True):
+                add("YADE", wet, t, best(runs[wet]))
 
     if "liggghts" not in skip:
         dry_inp, _ = dem.write_liggghts(a.work, H, rows, dt, a.steps, a.warm, a.rate)
         wet_inp = liggghts_wet_input(a.work, dry_inp, liquid_content)
         for t in threads:
-            for wet, inp in ((False, dry_inp), (True, wet_inp)):
-                runs = []
-                for k in range(a.repeat):
+            runs = {False: [], True: []}
+            for k in range(a.repeat):  # dry and wet interleaved
+                for wet, inp in ((False, dry_inp), (True, wet_inp)):
                     name = f"{'wet' if wet else 'dry'}_{t}_{k}"
                     cmd = ["liggghts", "-in", os.path.basename(inp), "-log", f"log.liggghts_{name}", "-echo", "none"]
                     if t > 1:
                         cmd = ["mpirun", "--oversubscribe", "-np", str(t)] + cmd
                     out, _ = dem.run(cmd, a.work, env=MPI_ENV, log=os.path.join(a.work, f"liggghts_{name}.out"))
                     wall, procs, steps, nc, _ = dem.parse_liggghts(out)  # the issue-4 parser
-                    runs.append({"steps": steps, "wall_s": wall, "contacts": nc, "procs": procs})
-                add("LIGGGHTS", wet, t, best(runs))
+                    runs[wet].append({"steps": steps, "wall_s": wall, "contacts": nc, "procs": procs})
+            for wet in (False, True):
+                add("LIGGGHTS", wet, t, best(runs[wet]))
 
     nc_used = nc_ref or next((r["contacts"] for r in results if not r["wet"] and not r.get("pending")), 0)
     if not nc_used:
@@ -257,7 +259,7 @@ def main():
         f.write("# Wet DEM throughput (issue 5): munsat-run vs YADE capillary law vs LIGGGHTS easo, dry and wet\n\n")
         f.write(f"Generated by `{command}` on {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, CPU: {cpu} "
                 f"({os.cpu_count()} cores), load average at the end {' '.join(load)} (the machine is shared: other "
-                f"jobs ran at the same time). Best of {a.repeat} runs per configuration.\n\n")
+                f"jobs ran at the same time). Best of {a.repeat} runs per configuration, dry and wet runs interleaved.\n\n")
         f.write(f"Scene: the issue-4 benchmark packing ({n} spheres, mean radius {r_mean * 1e6:.4g} um, "
                 f"{nc_used} touching pairs, coordination {2 * nc_used / n:.2f}; bench/dem/prepare.toml), sheared "
                 f"along R = 1 at rate {a.rate} 1/s for {a.steps} steps, dt = {dt:.4g} s in every code. Wet: "

@@ -605,11 +605,12 @@ int Runner::run() {
       if (!opt.quiet) {
         const double sw = wall_now() - stage_wall0_;
         const double ssteps = static_cast<double>(eng.step - stage_step0_);
+        const double steady = st.stage_step > 20 ? wall_now() - stage_wall20_ : 0.0;
         fmt::print("stage {} {}: done at step {} (t = {:.4g} s): p {:.3f} kPa, q {:.3f} kPa, porosity {:.4f}, "
                    "coordination {:.3f} (mechanical {:.3f}), unbalanced {:.3g}; wall {:.3f} s, {:.1f} steps/s, "
-                   "{} contacts\n",
+                   "{} contacts; steady wall {:.4f} s for the last {} steps\n",
                    st.index, s->type, eng.step, eng.time, m.p / 1e3, m.q / 1e3, m.porosity, m.z, m.z_mech, m.unbalanced,
-                   sw, sw > 0 ? ssteps / sw : 0.0, m.n_contacts);
+                   sw, sw > 0 ? ssteps / sw : 0.0, m.n_contacts, steady, st.stage_step > 20 ? st.stage_step - 20 : 0);
       }
       ++st.index;
       st.started = false;
@@ -622,6 +623,7 @@ int Runner::run() {
     eng.integrate();
     for (int k = 0; k < 3; ++k) st.eps[k] += -eng.L(k, k) * eng.dt;
     ++st.stage_step;
+    if (st.stage_step == 20) stage_wall20_ = wall_now();
     progress(*s, false);
   }
   if (sc.vtk_every > 0) write_vtk();

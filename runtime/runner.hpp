@@ -95,6 +95,7 @@ class Runner {
   bool resumed_ = false;
   double wall0_ = 0.0, last_progress_ = 0.0, stage_wall0_ = 0.0;
   std::int64_t stage_step0_ = 0;
+  double stage_wall20_ = 0.0;  // wall clock at the stage's 20th step (steady-state timing)
   std::int64_t step_at_progress_ = 0;
   std::vector<Measure> stage_ends_;
 };

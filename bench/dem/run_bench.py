@@ -164,15 +164,16 @@ def main():
             runs = []
             for rep in range(a.repeat):
                 out, wall_total = run([binary, os.path.join(HERE, "shear.toml"), "--threads", str(t),
-                                       "--set", f"particles.file={packing}", "--set", f"stage.0.max_steps={a.steps}",
+                                       "--set", f"particles.file={packing}", "--set", f"stage.0.max_steps={a.steps + a.warm}",
                                        "--set", f"stage.0.rate={a.rate}"], a.work, env=env1,
                                       log=os.path.join(a.work, f"munsat{bi}_{t}_{rep}.log"))
                 m = re.search(r"stage 0 strain_path: start at step \d+, dt ([0-9.eE+-]+) s", out)
                 dt = float(m.group(1))
                 m = re.search(r"stage 0 strain_path: done at step (\d+).*?p ([0-9.eE+-]+) kPa.*?coordination ([0-9.]+).*?"
-                              r"wall ([0-9.eE+-]+) s, ([0-9.eE+-]+) steps/s, (\d+) contacts", out)
-                steps, p_kpa, z, wall, nc = int(m.group(1)), float(m.group(2)), float(m.group(3)), float(m.group(4)), \
-                    int(m.group(6))
+                              r"wall ([0-9.eE+-]+) s, ([0-9.eE+-]+) steps/s, (\d+) contacts; steady wall ([0-9.eE+-]+) s "
+                              r"for the last (\d+) steps", out)
+                p_kpa, z, nc = float(m.group(2)), float(m.group(3)), int(m.group(6))
+                wall, steps = float(m.group(7)), int(m.group(8))
                 nc_munsat = nc_munsat or nc
                 runs.append({"code": label, "threads": t, "steps": steps, "wall_s": wall, "contacts": nc,
                              "p_Pa": p_kpa * 1e3, "cores": t})
@@ -217,15 +218,23 @@ def main():
     by = {(r["code"], r["threads"]): r for r in results}
     prim = "munsat-run"
     os.makedirs(a.results, exist_ok=True)
+    labels = []
+    for r in results:
+        if r["code"].startswith("munsat-run") and r["code"] not in labels:
+            labels.append(r["code"])
+
+    def ratio(label, r):
+        mine = by.get((label, r["threads"]))
+        return mine["per_core"] / r["per_core"] if mine else float("nan")
+
     csv = os.path.join(a.results, "dem_throughput.csv")
     with open(csv, "w") as f:
         f.write("code,threads,steps,wall_s,contacts_own_count,contacts_used,p_Pa,contact_steps_per_s,"
-                "contact_steps_per_s_per_core,munsat_ratio_per_core\n")
+                "contact_steps_per_s_per_core," + ",".join(f"ratio_per_core[{l}]" for l in labels) + "\n")
         for r in results:
-            mine = by.get(("munsat-run", r["threads"]))
-            ratio = mine["per_core"] / r["per_core"] if mine else float("nan")
             f.write(f"{r['code']},{r['threads']},{r['steps']},{r['wall_s']:.6g},{r['contacts']:.0f},{nc_munsat},"
-                    f"{r['p_Pa']:.6g},{r['contact_steps_per_s']:.6g},{r['per_core']:.6g},{ratio:.4g}\n")
+                    f"{r['p_Pa']:.6g},{r['contact_steps_per_s']:.6g},{r['per_core']:.6g},"
+                    + ",".join(f"{ratio(l, r):.4g}" for l in labels) + "\n")
     cpu = ""
     try:
         with open("/proc/cpuinfo") as f:
@@ -242,20 +251,22 @@ def main():
         f.write(f"Scene: {n} spheres (radius 12.5 um +- 5 %), dense periodic packing compacted without friction to "
                 f"p = 20 kPa by munsat-run (bench/dem/prepare.toml), {nc_munsat} contacts "
                 f"(coordination {2 * nc_munsat / n:.2f}); sheared along R = 1 at rate {a.rate} 1/s for {a.steps} steps "
-                f"(after {a.warm} warm-up steps for YADE and LIGGGHTS), dt = {dt:.4g} s for all codes. "
+                f"(after {a.warm} warm-up steps, excluded from the timing, in every code), dt = {dt:.4g} s for all codes. "
                 "Contact-steps/s = contacts x steps / wall time of the stepping loop; per core = divided by threads "
                 "(LIGGGHTS: MPI ranks).\n\n")
-        f.write("| code | threads | wall (s) | own contact count | p at end (kPa) | contact-steps/s | per core | munsat-run per-core ratio |\n")
-        f.write("|---|---|---|---|---|---|---|---|\n")
+        f.write("| code | threads | wall (s) | own contact count | p at end (kPa) | contact-steps/s | per core | "
+                + " | ".join(f"{l} per-core ratio to this row" for l in labels) + " |\n")
+        f.write("|---|---|---|---|---|---|---|" + "---|" * len(labels) + "\n")
         for r in results:
-            mine = by.get(("munsat-run", r["threads"]))
-            ratio = mine["per_core"] / r["per_core"] if mine else float("nan")
             p = r["p_Pa"] / 1e3
             f.write(f"| {r['code']} | {r['threads']} | {r['wall_s']:.3f} | {r['contacts']:.0f} | {p:.3f} | "
-                    f"{r['contact_steps_per_s']:.3e} | {r['per_core']:.3e} | {ratio:.2f} |\n")
-        m1, m2 = by.get(("munsat-run", 1)), by.get(("munsat-run", 2))
-        if m1 and m2:
-            f.write(f"\nmunsat-run speed-up 2 threads / 1 thread: {m1['wall_s'] / m2['wall_s']:.2f}\n")
+                    f"{r['contact_steps_per_s']:.3e} | {r['per_core']:.3e} | "
+                    + " | ".join(f"{ratio(l, r):.2f}" for l in labels) + " |\n")
+        f.write("\n")
+        for code in labels + ["LIGGGHTS", "YADE"]:
+            m1, m2 = by.get((code, 1)), by.get((code, 2))
+            if m1 and m2:
+                f.write(f"- {code}: speed-up 2 / 1 threads = {m1['wall_s'] / m2['wall_s']:.2f}\n")
         f.write(f"\nOMP_WAIT_POLICY={a.omp_wait_policy} for munsat-run and YADE; best of {a.repeat} runs per configuration.\n")
         f.write("\nNotes: LIGGGHTS's hooke/stiffness k_n is one constant (E * mean radius), munsat-run and YADE use "
                 "2 E R1 R2/(R1 + R2) per pair (+-5 % radii). LIGGGHTS has no Cundall damping (gamma_n = gamma_t = 0 here). "

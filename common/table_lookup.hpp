@@ -75,6 +75,10 @@ struct PairCurve {
 
   // Segment index and local coordinate for a dimensionless gap.
   void locate(double gap_star, int& seg, double& t) const {
+    locate_segment(gap_star, rupture_gap, inv_range, x_max, n_seg, last_seg, seg, t);
+  }
+  static void locate_segment(double gap_star, double rupture_gap, double inv_range, double x_max, double n_seg,
+                             int last_seg, int& seg, double& t) {
     double x = (rupture_gap - gap_star) * inv_range;
     x = x < 0.0 ? 0.0 : (x > x_max ? x_max : x);
     const double u = std::sqrt(x) * n_seg;
@@ -149,31 +153,44 @@ struct IndexBox {
 };
 IndexBox needed_box(const TableData& header, const SliceRequest& req);
 
-// One wet pair, physical units outside, dimensionless curve inside.
+// One wet pair, physical units outside, dimensionless curve inside. The scalars the hot loop
+// needs and the pointer to the curve's segments are copied in, so an evaluation touches the
+// PairBridge (contiguous in the caller's interaction array) and one 64-byte segment.
 class PairBridge {
  public:
   PairBridge() = default;
   PairBridge(std::shared_ptr<const PairCurve> c, double larger_radius_m, double surface_tension)
-      : keep_(std::move(c)), curve_(keep_.get()), inv_r2_(1.0 / larger_radius_m), r2_(larger_radius_m),
+      : keep_(std::move(c)), seg_(keep_->segments.data()), rupt_star_(keep_->rupture_gap),
+        inv_range_(keep_->inv_range), x_max_(keep_->x_max), n_seg_(keep_->n_seg), last_seg_(keep_->last_seg),
+        inv_r2_(1.0 / larger_radius_m), r2_(larger_radius_m),
         force_scale_(2.0 * 3.14159265358979323846 * surface_tension * larger_radius_m),
-        rupture_gap_m_(curve_->rupture_gap * larger_radius_m) {}
+        rupture_gap_m_(keep_->rupture_gap * larger_radius_m) {}
   bool ruptured(double gap_m) const { return gap_m >= rupture_gap_m_; }
   double rupture_gap_m() const { return rupture_gap_m_; }
-  double force_star(double gap_star) const { return curve_->force_star(gap_star); }
-  double force_newton(double gap_m) const { return force_scale_ * curve_->force_star(gap_m * inv_r2_); }
-  void force_volume(double gap_m, double& force_n, double& volume_m3) const {
-    double f, v;
-    curve_->force_volume_star(gap_m * inv_r2_, f, v);
-    force_n = force_scale_ * f;
-    volume_m3 = v * r2_ * r2_ * r2_;
+  double force_star(double gap_star) const {
+    int i;
+    double t;
+    PairCurve::locate_segment(gap_star, rupt_star_, inv_range_, x_max_, n_seg_, last_seg_, i, t);
+    return seg_[i].force(t);
   }
-  BridgeProperties properties(double gap_m) const { return curve_->properties(gap_m * inv_r2_); }
-  const PairCurve& curve() const { return *curve_; }
+  double force_newton(double gap_m) const { return force_scale_ * force_star(gap_m * inv_r2_); }
+  void force_volume(double gap_m, double& force_n, double& volume_m3) const {
+    int i;
+    double t;
+    PairCurve::locate_segment(gap_m * inv_r2_, rupt_star_, inv_range_, x_max_, n_seg_, last_seg_, i, t);
+    const PairCurve::Segment& sg = seg_[i];
+    force_n = force_scale_ * sg.force(t);
+    volume_m3 = sg.volume(t) * r2_ * r2_ * r2_;
+  }
+  BridgeProperties properties(double gap_m) const { return keep_->properties(gap_m * inv_r2_); }
+  const PairCurve& curve() const { return *keep_; }
   double larger_radius_m() const { return r2_; }
 
  private:
   std::shared_ptr<const PairCurve> keep_;
-  const PairCurve* curve_ = nullptr;
+  const PairCurve::Segment* seg_ = nullptr;
+  double rupt_star_ = 0, inv_range_ = 0, x_max_ = 1, n_seg_ = 1;
+  int last_seg_ = 0;
   double inv_r2_ = 0, r2_ = 0, force_scale_ = 0, rupture_gap_m_ = 0;
 };
 

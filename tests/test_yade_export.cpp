@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "common/input_error.hpp"
 #include "tablegen/bridge_family.hpp"
 #include "tablegen/yade_export.hpp"
 #include "tests/reference_meridian.hpp"
@@ -212,6 +213,26 @@ TEST(YadeExport, IdenticalForAnyThreadCountAndNoTemporariesLeft) {
     EXPECT_EQ(e.path().filename().string(), "M(r=1.5)");
   }
   EXPECT_EQ(entries, 1);
+}
+
+TEST(YadeExport, ParserReadsWhatWasWrittenAndRejectsTruncatedFiles) {
+  YadeExportSpec spec = small_spec();
+  spec.r_values = {1.0};
+  const fs::path dir = fresh_dir("yade_export_parse");
+  munsat::tablegen::export_yade(spec, dir);
+  const ReadFile mine = read_like_yade(dir / "M(r=1)");
+  const auto parsed = munsat::tablegen::parse_yade_file(dir / "M(r=1)");
+  ASSERT_EQ(long(parsed.blocks.size()), mine.n_d);
+  for (size_t b = 0; b < parsed.blocks.size(); ++b) {
+    ASSERT_EQ(parsed.blocks[b].size(), mine.blocks[b].rows.size());
+    for (size_t j = 0; j < parsed.blocks[b].size(); ++j) {
+      EXPECT_EQ(parsed.blocks[b][j].force, mine.blocks[b].rows[j][3]);
+      EXPECT_EQ(parsed.blocks[b][j].nn33, mine.blocks[b].rows[j][7]);
+    }
+  }
+  const std::string text = slurp(dir / "M(r=1)");
+  std::ofstream(dir / "truncated") << text.substr(0, text.size() / 2);
+  EXPECT_THROW(munsat::tablegen::parse_yade_file(dir / "truncated"), munsat::FileFormatError);
 }
 
 struct RunResult {

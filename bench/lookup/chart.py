@@ -156,6 +156,13 @@ def main():
                 "10 % of samples at each end of the u* and r ranges; per family the gap at contact, one in the last 1 %, "
                 "one in the last 0.1 % before rupture, the rest uniform. Reference: direct solve at rel_tol 1e-11. "
                 "ns per evaluation from a loop over the sample pairs in cache (bench_lookup gives the DEM-shaped numbers).\n\n")
+        f.write("How to choose: the time per step hardly depends on the resolution (one sqrt and one cubic), so pick "
+                "the coarsest grid whose worst error suits the study, and keep the cubic scheme: the linear one misplaces "
+                "the rupture distance (rupture mismatches = points the lookup calls ruptured while a bridge exists) and "
+                "errs by ~10 % near rupture at any resolution. Errors of the cubic scheme fall roughly as the 5th-6th "
+                "power of the node spacing; generation time grows with the number of curves (theta x u* x r) and less "
+                "than linearly with n_gap. The closed forms are not faster than a table and, even inside their stated "
+                "validity, err by tens of percent.\n\n")
         f.write("| method | grid (theta x u* x r x gap) | ns/eval | worst F* | RMS F* | worst V* | RMS V* | rupture mismatches |\n")
         f.write("| --- | --- | --- | --- | --- | --- | --- | --- |\n")
         for r in rows:

@@ -1,5 +1,5 @@
 # munsat_runtime: the dry DEM core (engine, scene, stages, output); munsat-run: its CLI.
-add_library(munsat_runtime STATIC engine.cpp scene.cpp runner.cpp cli.cpp hdf5_series.cpp)
+add_library(munsat_runtime STATIC engine.cpp scene.cpp runner.cpp cli.cpp hdf5_series.cpp wet_coupling.cpp)
 target_link_libraries(munsat_runtime PUBLIC munsat_common Eigen3::Eigen fmt::fmt tomlplusplus::tomlplusplus
   OpenMP::OpenMP_CXX CLI11::CLI11)
 target_include_directories(munsat_runtime PUBLIC ${MUNSAT_SOURCE_ROOT})

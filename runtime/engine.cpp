@@ -218,6 +218,7 @@ void Engine::build_list() {
   for (auto& c : chunks) total += c.size();
   Pairs np_;
   np_.resize(total);
+  if (wet) np_.pb.resize(total);
   {
     std::size_t k = 0;
     for (auto& ch : chunks)
@@ -237,6 +238,7 @@ void Engine::build_list() {
             }
             np_.touching[k] = pairs.touching[it->idx];
             np_.bridge[k] = pairs.bridge[it->idx];
+            if (wet && np_.bridge[k]) np_.pb[k] = pairs.pb[it->idx];  // the bridge survives the rebuild
           }
         }
         ++k;
@@ -315,6 +317,7 @@ void Engine::force_kernel(const Model& mdl) {
   double* __restrict npx = pairs.nprev[0].data(); double* __restrict npy = pairs.nprev[1].data();
   double* __restrict npz = pairs.nprev[2].data();
   std::uint8_t* __restrict touch = pairs.touching.data();
+  std::uint8_t* __restrict bridge = pairs.bridge.data();
   Pairs::Out* __restrict OUT = pairs.out.data();
   const std::int32_t* __restrict PCH = pairs.pchunk.data();
   const std::int32_t* __restrict BOFF = pairs.boff.data();
@@ -322,7 +325,7 @@ void Engine::force_kernel(const Model& mdl) {
   KPos* __restrict KP = kpos_.data();
   KVel* __restrict KV = kvel_.data();
   FT* __restrict FTA = ft_.data();
-  std::array<std::array<double, 24>, kPartChunks> acc_all{};
+  std::array<std::array<double, 34>, kPartChunks> acc_all{};
   std::array<double, kPartChunks> unb{};
   const auto& tang = mdl.tangential;
   const bool want = want_sums_;
@@ -344,7 +347,7 @@ void Engine::force_kernel(const Model& mdl) {
     for (int ch = 0; ch < kPartChunks; ++ch) {
       const std::size_t a0 = n * ch / kPartChunks, a1 = n * (ch + 1) / kPartChunks;
       for (std::size_t k = a0; k < a1; ++k) FTA[k] = FT{0, 0, 0, 0, 0, 0, 0, 0};
-      double acc[24] = {0};
+      double acc[34] = {0};  // [0..23] contacts, [24..32] sigma_cap (Eq. 5), [33] bridges
       const std::size_t jend = a1;
       for (std::size_t k = static_cast<std::size_t>(PCH[ch]); k < static_cast<std::size_t>(PCH[ch + 1]); ++k) {
         const int i = PI[k], j = PJ[k];
@@ -362,7 +365,35 @@ void Engine::force_kernel(const Model& mdl) {
             OUT[k] = Pairs::Out{};
           }
           if constexpr (Model::capillary_type::active) {
-            // issue 5: bridge force for pairs within their rupture distance goes here
+            // a bridge at a gap: central attractive force until the gap reaches d_rupt
+            if (bridge[k]) {
+              const double d = std::sqrt(d2);
+              munsat::PairBridge& pbk = pairs.pb[k];
+              if (pbk.ruptured(d - rs)) {
+                bridge[k] = 0;
+                pbk = munsat::PairBridge{};
+                OUT[k] = Pairs::Out{};
+              } else {
+                const double fc = pbk.force_newton(d - rs), inv = 1.0 / d;
+                const double fx = -fc * lx * inv, fy = -fc * ly * inv, fz = -fc * lz * inv;  // on j, towards i
+                FT& A = FTA[i];
+                A.fx -= fx; A.fy -= fy; A.fz -= fz;
+                if (!boundary) {
+                  FT& B = FTA[j];
+                  B.fx += fx; B.fy += fy; B.fz += fz;
+                } else {
+                  Pairs::Out o;
+                  o.fx = fx; o.fy = fy; o.fz = fz;
+                  OUT[k] = o;
+                }
+                if constexpr (Stress) {
+                  const double fl[3] = {fx, fy, fz}, ll[3] = {lx, ly, lz};
+                  for (int a = 0; a < 3; ++a)
+                    for (int b = 0; b < 3; ++b) acc[24 + 3 * a + b] += fl[a] * ll[b];
+                  acc[33] += 1.0;
+                }
+              }
+            }
           }
           continue;
         }
@@ -397,7 +428,15 @@ void Engine::force_kernel(const Model& mdl) {
         const double fnm = Model::normal_type::force(kin);
         tang.update(kin, dtl, fnm, Fx, Fy, Fz);
         fsx[k] = Fx; fsy[k] = Fy; fsz[k] = Fz;
-        const double fx = fnm * nx + Fx, fy = fnm * ny + Fy, fz = fnm * nz + Fz;
+        double fcap = 0.0;  // wet: attractive bridge force, evaluated at contact while overlapping
+        if constexpr (Model::capillary_type::active) {
+          if (!bridge[k] && mdl.capillary.form_on_contact) {
+            pairs.pb[k] = mdl.capillary.lookup->pair(ri, rj);
+            bridge[k] = 1;
+          }
+          if (bridge[k]) fcap = pairs.pb[k].force_newton(d - rs);
+        }
+        const double fx = (fnm - fcap) * nx + Fx, fy = (fnm - fcap) * ny + Fy, fz = (fnm - fcap) * nz + Fz;
         const double cx = ny * Fz - nz * Fy, cy = nz * Fx - nx * Fz, cz = nx * Fy - ny * Fx;
         const double h = 0.5 * (rs - d);
         FT& A = FTA[i];
@@ -424,12 +463,21 @@ void Engine::force_kernel(const Model& mdl) {
           acc[9] += KN[k] * lx * lx * nx * nx;
           acc[10] += KN[k] * ly * ly * ny * ny;
           acc[11] += KN[k] * lz * lz * nz * nz;
-          acc[21] += std::sqrt(fx * fx + fy * fy + fz * fz);
+          acc[21] += std::sqrt((fx + fcap * nx) * (fx + fcap * nx) + (fy + fcap * ny) * (fy + fcap * ny) +
+                               (fz + fcap * nz) * (fz + fcap * nz));
           acc[22] += 1.0;
+          if constexpr (Model::capillary_type::active) {
+            if (bridge[k]) {
+              const double fl[3] = {-fcap * nx, -fcap * ny, -fcap * nz};
+              for (int a = 0; a < 3; ++a)
+                for (int b = 0; b < 3; ++b) acc[24 + 3 * a + b] += fl[a] * ll[b];
+              acc[33] += 1.0;
+            }
+          }
         }
       }
       if constexpr (Stress)
-        for (int a = 0; a < 24; ++a) acc_all[ch][a] = acc[a];
+        for (int a = 0; a < 34; ++a) acc_all[ch][a] = acc[a];
     }
     // boundary contributions in CSR order, then the SoA force / torque arrays
 #pragma omp for schedule(static)
@@ -464,8 +512,11 @@ void Engine::force_kernel(const Model& mdl) {
       for (int a = 0; a < 3; ++a) s.stiff[a] += acc_all[ch][9 + a];
       s.sum_fc += acc_all[ch][21];
       s.n_contacts += static_cast<std::int64_t>(acc_all[ch][22]);
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) s.sigma_cap(a, b) += acc_all[ch][24 + 3 * a + b];
+      s.n_bridges += static_cast<std::int64_t>(acc_all[ch][33]);
     }
-    s.sigma_n *= iv; s.sigma_t *= iv; s.stiff *= iv;
+    s.sigma_n *= iv; s.sigma_t *= iv; s.stiff *= iv; s.sigma_cap *= iv;
     s.sigma = s.sigma_n + s.sigma_t;
     sums = s;
   }
@@ -481,6 +532,14 @@ void Engine::force_kernel(const Model& mdl) {
 void Engine::compute_forces() {
   if (dt <= 0.0) update_dt();
   if (list_invalid()) build_list();
+  if (wet) {
+    wet_model.normal = model.normal;
+    wet_model.tangential = model.tangential;
+    if (pairs.pb.size() != pairs.size()) pairs.pb.resize(pairs.size());
+    if (want_sums_) force_kernel<WetLinearModel, true>(wet_model);
+    else force_kernel<WetLinearModel, false>(wet_model);
+    return;
+  }
   if (want_sums_) force_kernel<DryLinearModel, true>(model);
   else force_kernel<DryLinearModel, false>(model);
 }

@@ -33,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "runtime/capillary_model.hpp"
 #include "runtime/models.hpp"
 
 namespace munsat::runtime {
@@ -65,6 +66,7 @@ struct Pairs {
   std::array<std::vector<double>, 3> nprev;  // previous normal
   std::vector<std::uint8_t> touching;        // 1 while in contact
   std::vector<std::uint8_t> bridge;          // capillary slot (issue 5): 1 while a bridge lives
+  std::vector<munsat::PairBridge> pb;        // wet scenes only (Engine::wet): the bridge of pair k
   // per-step outputs, one cache line per pair for the gather (zero for pairs not in contact)
   struct alignas(64) Out {
     double fx = 0, fy = 0, fz = 0;  // total force on j (normal + shear)
@@ -102,6 +104,9 @@ struct Sums {
   Vec3 stiff = Vec3::Zero();    // (1/V) sum kn l_k^2 n_k^2: affine stiffness per axis (Pa)
   double sum_fc = 0.0;          // sum of contact force magnitudes
   std::int64_t n_contacts = 0;
+  Mat3 sigma_cap = Mat3::Zero();  // wet: Eq. 5 (1/V) sum f_cap (x) l of the bridges (Pa, compression positive)
+  std::int64_t n_bridges = 0;     // wet: bridges that exerted a force in this pass
+  Mat3 total() const { return sigma + sigma_cap; }  // Eq. 2: Sigma = sigma_cont + sigma_cap
 };
 
 class Engine {
@@ -113,6 +118,10 @@ class Engine {
   Mat3 Href = Mat3::Identity();   // cell at the last list build
   EngineParams par;
   DryLinearModel model;
+  // wet scenes (issue 5, runtime/wet_coupling.hpp): the kernel runs with WetLinearModel, whose
+  // normal / tangential parts are copied from `model` at every force pass
+  bool wet = false;
+  WetLinearModel wet_model;
   double dt = 0.0;
   double time = 0.0;
   std::int64_t step = 0;

@@ -19,7 +19,9 @@ double wall_now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 double u01(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * 0x1.0p-53; }
-bool is_servo(const StageSpec& s) { return s.type == "compact" || s.type == "stabilize" || s.type == "triaxial"; }
+bool is_servo(const StageSpec& s) {
+  return s.type == "compact" || s.type == "stabilize" || s.type == "triaxial" || s.type == "wet";
+}
 
 // --- binary checkpoint helpers -------------------------------------------------------------
 constexpr char kMagic[8] = {'M', 'U', 'N', 'S', 'A', 'T', 'C', 'P'};
@@ -85,6 +87,29 @@ Runner::Runner(Scene scene, RunOptions o) : sc(std::move(scene)), opt(std::move(
   ep.gap = sc.interaction_gap;
   eng.set_params(ep);
   if (!sc.positions.empty()) init_particles();
+  if (sc.wet()) init_wet();
+}
+
+// Wet scenes (issue 5): the table is loaded here, before any stage runs, so that a bad table,
+// contact angle, radius range or u_c is reported at once; every wet stage's u_c is checked.
+// The engine switches to the wet kernel when the first wet stage starts. Dry scenes never get here.
+void Runner::init_wet() {
+  double rmin = sc.radius_min, rmax = sc.radius_max;
+  if (!sc.positions.empty()) {
+    rmin = rmax = sc.positions[0][3];
+    for (const auto& P : sc.positions) { rmin = std::min(rmin, P[3]); rmax = std::max(rmax, P[3]); }
+  }
+  std::vector<std::size_t> wet_stages;
+  for (std::size_t k = 0; k < sc.stages.size(); ++k)
+    if (sc.stages[k].type == "wet") wet_stages.push_back(k);
+  auto key = [](std::size_t k) { return "stage." + std::to_string(k) + ".u_c"; };
+  const std::size_t k0 = wet_stages.front();
+  wet_ = std::make_unique<WetCoupling>(sc.table, sc.surface_tension, sc.contact_angle, rmin, rmax, sc.stages[k0].u_c,
+                                       key(k0));
+  Engine probe;  // checks the other wet stages' u_c against the table without touching eng
+  for (std::size_t k : wet_stages)
+    if (k != k0) wet_->set_capillary_pressure(probe, sc.stages[k].u_c, key(k));
+  if (wet_stages.size() > 1) wet_->set_capillary_pressure(probe, sc.stages[k0].u_c, key(k0));
 }
 
 void Runner::init_particles() {
@@ -187,8 +212,22 @@ void Runner::start_stage() {
     st.last_p_target = st.target_p;
   }
   if (s.type == "triaxial") {
+    const Mat3 S = eng.sums.total();
     st.lateral = std::isfinite(s.lateral_stress) ? s.lateral_stress
-                 : (st.last_p_target > 0.0 ? st.last_p_target : 0.5 * (eng.sums.sigma(1, 1) + eng.sums.sigma(2, 2)));
+                 : (st.last_p_target > 0.0 ? st.last_p_target : 0.5 * (S(1, 1) + S(2, 2)));
+  }
+  if (s.type == "wet") {
+    // impose u_c: bridges form at every contact in the next force pass (and at a distance with
+    // form_distant); then the servo holds the TOTAL stress Sigma = sigma_cont + sigma_cap at p
+    wet_->set_capillary_pressure(eng, s.u_c, "stage." + std::to_string(st.index) + ".u_c");
+    std::int64_t formed = 0;
+    if (s.form_distant) formed = wet_->form_distant(eng);
+    st.target_p = s.p_given ? s.p : (st.last_p_target > 0.0 ? st.last_p_target : s.p);
+    st.last_p_target = st.target_p;
+    if (!opt.quiet)
+      fmt::print("stage {} wet: u_c = {:.6g} Pa, largest rupture distance {:.4g} m{}, total-stress target p = {:.6g} Pa\n",
+                 st.index, s.u_c, wet_->max_rupture_gap_m(),
+                 s.form_distant ? fmt::format(", {} bridges formed at a distance", formed) : std::string(), st.target_p);
   }
   if (!is_servo(s)) eng.L.setZero();
   eng.update_dt();
@@ -207,11 +246,12 @@ bool Runner::stage_done(const StageSpec& s) {
     if (!opt.quiet) fmt::print("stage {} {}: max_steps = {} reached\n", st.index, s.type, s.max_steps);
     return true;
   }
-  if (s.type == "compact" || s.type == "stabilize") {
+  if (s.type == "compact" || s.type == "stabilize" || s.type == "wet") {
     if (st.stage_step < 100) return false;
     if (!(eng.unbalanced < s.unbalanced_tol)) return false;
+    const Mat3 S = eng.sums.total();  // Sigma (Eq. 2); sigma_cont when dry
     for (int k = 0; k < 3; ++k)
-      if (std::abs(eng.sums.sigma(k, k) - st.target_p) > s.stress_tol * st.target_p) return false;
+      if (std::abs(S(k, k) - st.target_p) > s.stress_tol * st.target_p) return false;
     return true;
   }
   if (s.type == "strain_path") return eps_norm_of(st.eps) >= s.target;
@@ -220,7 +260,7 @@ bool Runner::stage_done(const StageSpec& s) {
 }
 
 void Runner::servo_axis(int k, double target, const StageSpec& s) {
-  const double err = target - eng.sums.sigma(k, k);  // > 0: compress more
+  const double err = target - eng.sums.total()(k, k);  // > 0: compress more (total stress when wet)
   const double K = eng.sums.stiff[k];
   double rate = 0.0;
   if (K > 0.0) rate = s.gain * err / K / eng.dt;
@@ -230,7 +270,7 @@ void Runner::servo_axis(int k, double target, const StageSpec& s) {
 }
 
 void Runner::control(const StageSpec& s) {
-  if (s.type == "compact" || s.type == "stabilize") {
+  if (s.type == "compact" || s.type == "stabilize" || s.type == "wet") {
     eng.L.setZero();
     for (int k = 0; k < 3; ++k) servo_axis(k, st.target_p, s);
   } else if (s.type == "strain_path") {
@@ -270,6 +310,11 @@ Measure Runner::measure() {
   m.unbalanced = eng.unbalanced;
   m.kinetic = eng.kinetic_energy();
   m.dt = eng.dt;
+  if (wet_) {
+    m.wet = true;
+    if (eng.wet) m.w = wet_->measure(eng);
+    else m.w.sigma_total = m.sigma;
+  }
   return m;
 }
 
@@ -282,6 +327,33 @@ const std::vector<std::string>& h5_columns() {
       "coordination_mech", "n_contacts", "n_rattlers", "unbalanced", "kinetic_J", "dt_s"};
   return c;
 }
+
+// Capillary columns of a wet scene (issue 5; runtime/README.md): names and values in one place.
+const char* const kT[9] = {"11", "12", "13", "21", "22", "23", "31", "32", "33"};
+std::vector<std::string> wet_columns() {
+  std::vector<std::string> c = {"u_c_Pa", "n_bridges", "S_r", "water_content", "water_volume_m3",
+                                "p_cap_Pa", "q_cap_Pa", "p_cap_eq4_Pa", "q_cap_eq4_Pa", "p_cap_eq5_bridge_Pa",
+                                "q_cap_eq5_bridge_Pa", "rel_eq4_eq5", "rel_eq4closed_eq5", "eq4_eq5_flag",
+                                "rel_overlap", "p_Vw_Pa", "q_Vw_Pa", "p_Ssw_Pa", "q_Ssw_Pa", "p_Saw_Pa", "q_Saw_Pa",
+                                "p_Gamma_Pa", "q_Gamma_Pa", "p_total_Pa", "q_total_Pa", "p_bishop_Pa", "q_bishop_Pa"};
+  for (const char* t : {"cap", "cap_eq4", "total", "Vw", "Ssw", "Saw", "Gamma"})
+    for (const char* ab : kT) c.push_back(fmt::format("{}{}_Pa", t, ab));
+  return c;
+}
+std::vector<double> wet_values(const Measure& m) {
+  const WetMeasure& w = m.w;
+  auto pq = [](const Mat3& s) { double p = 0, q = 0; p_q(s, p, q); return std::array<double, 2>{p, q}; };
+  const auto c5 = pq(w.sigma_cap), c4 = pq(w.sigma_cap_eq4), cb = pq(w.sigma_cap_bridge), vw = pq(w.c_Vw),
+             ss = pq(w.c_Ssw), sa = pq(w.c_Saw), ga = pq(w.c_Gamma), to = pq(w.sigma_total), bi = pq(w.bishop);
+  std::vector<double> v = {w.u_c, static_cast<double>(w.n_bridges), w.S_r, w.water_content, w.water_volume,
+                           c5[0], c5[1], c4[0], c4[1], cb[0], cb[1], w.rel_eq4_eq5, w.rel_eq4c_eq5,
+                           w.check_flag ? 1.0 : 0.0, w.rel_overlap, vw[0], vw[1], ss[0], ss[1], sa[0], sa[1],
+                           ga[0], ga[1], to[0], to[1], bi[0], bi[1]};
+  for (const Mat3* t : {&w.sigma_cap, &w.sigma_cap_eq4, &w.sigma_total, &w.c_Vw, &w.c_Ssw, &w.c_Saw, &w.c_Gamma})
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) v.push_back((*t)(a, b));
+  return v;
+}
 }  // namespace
 
 void Runner::write_row(const Measure& m) {
@@ -293,6 +365,8 @@ void Runner::write_row(const Measure& m) {
     for (double x : {m.porosity, m.volume, m.z, m.z_mech, static_cast<double>(m.n_contacts),
                      static_cast<double>(m.n_rattlers), m.unbalanced, m.kinetic, m.dt})
       v.push_back(x);
+    if (m.wet)
+      for (double x : wet_values(m)) v.push_back(x);
     h5_->append_row(v);
   }
   if (!csv_) return;
@@ -301,7 +375,10 @@ void Runner::write_row(const Measure& m) {
              "p_cont_normal_Pa,q_cont_normal_Pa,p_cont_shear_Pa,q_cont_shear_Pa,"
              "s11_Pa,s12_Pa,s13_Pa,s21_Pa,s22_Pa,s23_Pa,s31_Pa,s32_Pa,s33_Pa,"
              "porosity,volume_m3,coordination,coordination_mech,n_contacts,n_rattlers,"
-             "unbalanced,kinetic_J,dt_s\n";
+             "unbalanced,kinetic_J,dt_s";
+    if (m.wet)
+      for (const auto& c : wet_columns()) *csv_ << "," << c;
+    *csv_ << "\n";
     csv_header_needed_ = false;
   }
   std::string row = fmt::format("{},{:.10g},{},{},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g}",
@@ -309,8 +386,14 @@ void Runner::write_row(const Measure& m) {
                                 m.p, m.q, m.p_n, m.q_n, m.p_t, m.q_t);
   for (int a = 0; a < 3; ++a)
     for (int b = 0; b < 3; ++b) row += fmt::format(",{:.10g}", m.sigma(a, b));
-  row += fmt::format(",{:.10g},{:.10g},{:.10g},{:.10g},{},{},{:.10g},{:.10g},{:.10g}\n", m.porosity, m.volume, m.z,
+  row += fmt::format(",{:.10g},{:.10g},{:.10g},{:.10g},{},{},{:.10g},{:.10g},{:.10g}", m.porosity, m.volume, m.z,
                      m.z_mech, m.n_contacts, m.n_rattlers, m.unbalanced, m.kinetic, m.dt);
+  if (m.wet)
+    for (double x : wet_values(m)) row += fmt::format(",{:.12g}", x);
+  row += "\n";
+  if (m.wet && m.w.check_flag && !opt.quiet)
+    fmt::print("WARNING: step {}: Eq. 4 and Eq. 5 differ by {:.3g} (relative) > {:.1g}, above the lookup's error bound\n",
+               m.step, m.w.rel_eq4_eq5, WetCoupling::check_tolerance);
   *csv_ << row;
   csv_->flush();
 }
@@ -324,11 +407,12 @@ void Runner::progress(const StageSpec& s, bool force) {
   last_progress_ = now;
   step_at_progress_ = eng.step;
   double p = 0, q = 0;
-  p_q(eng.sums.sigma, p, q);
+  const Mat3 S = eng.sums.total();  // total stress when wet
+  p_q(S, p, q);
   std::string what, eta = "-";
   if (is_servo(s) && s.type != "triaxial") {
     double err = 0.0;
-    for (int k = 0; k < 3; ++k) err = std::max(err, std::abs(eng.sums.sigma(k, k) - st.target_p) / st.target_p);
+    for (int k = 0; k < 3; ++k) err = std::max(err, std::abs(S(k, k) - st.target_p) / st.target_p);
     what = fmt::format("p {:.3f} kPa  stress err {:.2e}  unbal {:.2e}  porosity {:.4f}", p / 1e3, err, eng.unbalanced,
                        eng.porosity());
   } else {
@@ -461,6 +545,19 @@ std::unique_ptr<Runner> Runner::from_checkpoint(const std::string& path, const s
   scene.positions.clear();  // the particles come from the checkpoint
   auto r = std::make_unique<Runner>(std::move(scene), std::move(o));
   r->read_checkpoint(path);
+  if (r->wet_) {
+    // the capillary pressure in force at the checkpoint: the last wet stage started so far
+    const StageState& s = r->st;
+    for (int k = std::min(s.index, static_cast<std::int32_t>(r->sc.stages.size()) - 1); k >= 0; --k) {
+      const StageSpec& ss = r->sc.stages[static_cast<std::size_t>(k)];
+      if (ss.type != "wet" || (k == s.index && !s.started && !s.finished_all)) continue;
+      const bool nb = r->eng.need_build;  // same list state as the uninterrupted run
+      r->wet_->set_capillary_pressure(r->eng, ss.u_c, "stage." + std::to_string(k) + ".u_c");
+      r->wet_->restore_bridges(r->eng);
+      r->eng.need_build = nb;
+      break;
+    }
+  }
   r->csv_header_needed_ = false;
   r->resumed_ = true;
   return r;
@@ -568,7 +665,12 @@ int Runner::run() {
     csv_ = std::make_unique<std::ofstream>(path_join(sc.out_dir, sc.csv), std::ios::out | mode);
     if (!*csv_) throw InputError("output.csv", path_join(sc.out_dir, sc.csv), "a writable path");
   }
-  if (!sc.hdf5.empty()) h5_ = std::make_unique<Hdf5Series>(path_join(sc.out_dir, sc.hdf5), h5_columns(), resumed_);
+  if (!sc.hdf5.empty()) {
+    std::vector<std::string> cols = h5_columns();
+    if (wet_)
+      for (const auto& c : wet_columns()) cols.push_back(c);
+    h5_ = std::make_unique<Hdf5Series>(path_join(sc.out_dir, sc.hdf5), cols, resumed_);
+  }
   wall0_ = last_progress_ = stage_wall0_ = wall_now();
   step_at_progress_ = stage_step0_ = eng.step;
   const std::string ck = checkpoint_path();

@@ -11,6 +11,7 @@
 #include "runtime/engine.hpp"
 #include "runtime/hdf5_series.hpp"
 #include "runtime/scene.hpp"
+#include "runtime/wet_coupling.hpp"
 
 namespace munsat::runtime {
 
@@ -35,6 +36,8 @@ struct Measure {
   double porosity = 0.0, volume = 0.0, z = 0.0, z_mech = 0.0;
   std::int64_t n_contacts = 0, n_rattlers = 0;
   double unbalanced = 0.0, kinetic = 0.0, dt = 0.0;
+  bool wet = false;  // wet scene: the capillary columns below are written
+  WetMeasure w;
 };
 
 // p, q of Eqs. 8-9 with axis 1 = x: S1 = s11, S3 = (s22 + s33)/2.
@@ -78,6 +81,8 @@ class Runner {
   void write_vtk();
   void export_packing(const std::string& path) const;
   const std::vector<Measure>& stage_ends() const { return stage_ends_; }
+  // The capillary table of a wet scene (null for a dry scene: no table is loaded).
+  const WetCoupling* wet() const { return wet_.get(); }
 
  private:
   void init_particles();
@@ -98,6 +103,8 @@ class Runner {
   double stage_wall20_ = 0.0;  // wall clock at the stage's 20th step (steady-state timing)
   std::int64_t step_at_progress_ = 0;
   std::vector<Measure> stage_ends_;
+  std::unique_ptr<WetCoupling> wet_;
+  void init_wet();
 };
 
 std::string path_join(const std::string& dir, const std::string& file);

@@ -188,7 +188,7 @@ void apply_override(toml::table& root, const std::string& ov) {
   else cur->insert_or_assign(seg.back(), value);
 }
 
-const std::string kStageTypes = "generate, compact, stabilize, strain_path, triaxial";
+const std::string kStageTypes = "generate, compact, stabilize, strain_path, triaxial, wet";
 
 }  // namespace
 
@@ -222,7 +222,10 @@ Scene parse_scene(const std::string& text, const std::string& source,
     sc.young = r.num("young", sc.young, 0, 1e300, false, true, "> 0 (Pa)");
     sc.stiffness_ratio = r.num("stiffness_ratio", sc.stiffness_ratio, 0, 1, true, true, "[0, 1] (k_s/k_n)");
     sc.friction_deg = r.num("friction_deg", sc.friction_deg, 0, 90, true, false, "[0, 90) degrees");
-    r.finish("density, young, stiffness_ratio, friction_deg");
+    sc.surface_tension = r.num("surface_tension", sc.surface_tension, 0, 1e300, false, true, "> 0 (N/m)");
+    sc.contact_angle = r.num("contact_angle", sc.contact_angle, 0, 90, true, false, "[0, 90) degrees");
+    sc.table = r.str("table", sc.table);
+    r.finish("density, young, stiffness_ratio, friction_deg, surface_tension, contact_angle, table");
   }
   {
     Reader r(subtable(root, "particles"), "particles");
@@ -319,7 +322,9 @@ Scene parse_scene(const std::string& text, const std::string& source,
       StageSpec st;
       st.type = r.str("type", "");
       if (st.type.empty()) throw InputError(pre + ".type", "(missing)", "one of " + kStageTypes);
-      st.max_steps = r.integer("max_steps", st.max_steps, 1, INT64_MAX, "an integer >= 1");
+      st.max_steps = st.type == "wet"
+                         ? r.integer("max_steps", st.max_steps, 0, INT64_MAX, "an integer >= 0 (0: impose u_c only)")
+                         : r.integer("max_steps", st.max_steps, 1, INT64_MAX, "an integer >= 1");
       std::string allowed = "type, max_steps";
       auto servo = [&]() {
         st.p_given = r.get("p") != nullptr;
@@ -340,6 +345,12 @@ Scene parse_scene(const std::string& text, const std::string& source,
         allowed += ", friction_deg";
       } else if (st.type == "stabilize") {
         servo();
+      } else if (st.type == "wet") {
+        servo();
+        if (!r.get("u_c")) throw InputError(pre + ".u_c", "(missing)", "required for a wet stage: > 0 (Pa)");
+        st.u_c = r.num("u_c", 0.0, 0, 1e300, false, true, "> 0 (Pa, capillary pressure u_a - u_w)");
+        st.form_distant = r.boolean("form_distant", false);
+        allowed += ", u_c, form_distant";
       } else if (st.type == "strain_path") {
         st.R = r.num("R", st.R, 0, 1e300, true, true, "R >= 0 (Eq. 6; R = 0 is the oedometric path)");
         st.rate = r.num("rate", st.rate, 0, 1e300, false, true, "> 0 (1/s)");
@@ -360,6 +371,8 @@ Scene parse_scene(const std::string& text, const std::string& source,
     }
   }
   if (sc.stages.empty()) throw InputError("stage", "(none)", "at least one [[stage]]");
+  if (sc.wet() && sc.table.empty())
+    throw InputError("material.table", "(missing)", "a capillary table file (munsat-tablegen generate) for the wet stages");
   for (std::size_t k = 1; k < sc.stages.size(); ++k)
     if (sc.stages[k].type == "generate")
       throw InputError("stage." + std::to_string(k) + ".type", "\"generate\"", "generate must be the first stage");

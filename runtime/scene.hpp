@@ -30,6 +30,10 @@ struct StageSpec {
   double lateral_stress = std::numeric_limits<double>::quiet_NaN();  // triaxial (Pa); NaN: current
   double target_eps1 = 0.1;  // triaxial: eps1 at which the stage ends
   bool p_given = false;
+  // wet (issue 5): impose the capillary pressure u_c (Pa) with bridges at every contact, then
+  // re-equilibrate at the total mean stress p (servo on Sigma = sigma_cont + sigma_cap)
+  double u_c = 0.0;
+  bool form_distant = false;  // also form bridges at every pair closer than its rupture distance
 };
 
 struct Scene {
@@ -38,6 +42,10 @@ struct Scene {
   double young = 1e8;
   double stiffness_ratio = 0.25;
   double friction_deg = 30.0;
+  double surface_tension = 0.073;  // N/m (capillary bridges, wet stages only)
+  double contact_angle = 0.0;      // deg
+  std::string table;               // capillary table (munsat-tablegen generate); loaded only by wet scenes
+  bool wet() const { for (const auto& s : stages) if (s.type == "wet") return true; return false; }
   // [particles]
   std::int64_t count = 1000;
   double radius_min = 11.875e-6;

@@ -9,7 +9,8 @@ theta = 0, gamma = 0.073 N/m, a bridge at every contact (the packing is dense: b
 
 Codes and configurations, each at 1 and 2 threads (LIGGGHTS: 1 and 2 MPI ranks):
   munsat-run dry   bench/dem/shear.toml (the issue-4 run)
-  munsat-run wet   bench/wet/shear_wet.toml -- SLOT: reported "pending" while munsat-run has no wet model
+  munsat-run wet   bench/wet/shear_wet.toml: wet stage (u_c, max_steps = 0), then the same strain_path, with the
+                   HDF5 table (--table); reported "pending" if munsat-run rejects the scene
   YADE dry         bench/dem/yade_shear.py (the issue-4 run)
   YADE wet         bench/wet/yade_wet_shear.py: Law2_ScGeom_CapillaryPhys_Capillarity with the capillary
                    files of `munsat-tablegen export-yade --theta 0` (default grid), capillaryPressure = u_c
@@ -48,7 +49,7 @@ MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
 
 
 def try_run(cmd, cwd, env=None, log=None):
-    """dem.run, but a failure returns None instead of exiting (for the munsat-run wet slot)."""
+    """dem.run, but a failure returns None instead of exiting (for the munsat-run wet run)."""
     try:
         return dem.run(cmd, cwd, env=env, log=log)
     except SystemExit as e:
@@ -77,14 +78,20 @@ def liggghts_wet_input(work, dry_input, liquid_content, viscosity=1e-3):
 
 
 def parse_munsat(out):
+    """dt and the strain_path stage's timing: the steady wall time of its last N steps when munsat-run prints
+    it (the first `--warm` steps excluded, as for YADE and LIGGGHTS), else the stage's wall time."""
     m = re.search(r"stage (\d+) strain_path: start at step \d+, dt ([0-9.eE+-]+) s", out)
     dt = float(m.group(2)) if m else None
     m = re.search(r"stage \d+ strain_path: done at step (\d+).*?p ([0-9.eE+-]+) kPa.*?"
-                  r"wall ([0-9.eE+-]+) s, ([0-9.eE+-]+) steps/s, (\d+) contacts", out, re.S)
+                  r"wall ([0-9.eE+-]+) s, ([0-9.eE+-]+) steps/s, (\d+) contacts"
+                  r"(?:; steady wall ([0-9.eE+-]+) s for the last (\d+) steps)?", out)
     if not m:
         return dt, None
-    return dt, {"steps": int(m.group(1)), "p_Pa": float(m.group(2)) * 1e3, "wall_s": float(m.group(3)),
-                "contacts": int(m.group(5))}
+    r = {"steps": int(m.group(1)), "p_Pa": float(m.group(2)) * 1e3, "wall_s": float(m.group(3)),
+         "contacts": int(m.group(5))}
+    if m.group(6):
+        r["wall_s"], r["steps"] = float(m.group(6)), int(m.group(7))
+    return dt, r
 
 
 def best(runs):
@@ -94,7 +101,8 @@ def best(runs):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--munsat", default=os.path.join(ROOT, "build-dem", "runtime", "munsat-run"))
+    ap.add_argument("--munsat", default=os.path.join(ROOT, "build-wet", "runtime", "munsat-run"),
+                    help="munsat-run with the wet model (runtime/wet_coupling.*)")
     ap.add_argument("--tablegen", default=os.path.join(ROOT, "build-wet", "tablegen", "munsat-tablegen"))
     ap.add_argument("--capdir", default=os.path.join(ROOT, "out", "yade_theta0"))
     ap.add_argument("--table", default=os.path.join(ROOT, "out", "water_glass.h5"))
@@ -114,6 +122,11 @@ def main():
     threads = [int(t) for t in a.threads.split(",")]
     skip = set(s for s in a.skip.split(",") if s)
     command = "python3 bench/wet/run_wet_bench.py " + " ".join(sys.argv[1:])
+    try:
+        tree = subprocess.run(["git", "describe", "--always", "--dirty"], cwd=ROOT, stdout=subprocess.PIPE,
+                              text=True).stdout.strip()
+    except OSError:
+        tree = "unknown"
 
     # The issue-4 packing (bench/dem/prepare.toml), made once.
     packing = a.packing or os.path.join(a.work, "packing.txt")
@@ -157,18 +170,18 @@ def main():
         runs, wet_runs = [], []
         for k in range(a.repeat):  # dry and wet interleaved
             out, _ = dem.run([a.munsat, os.path.join(ROOT, "bench", "dem", "shear.toml"), "--threads", str(t),
-                              "--set", f"particles.file={packing}", "--set", f"stage.0.max_steps={a.steps}",
+                              "--set", f"particles.file={packing}", "--set", f"stage.0.max_steps={a.steps + a.warm}",
                               "--set", f"stage.0.rate={a.rate}"], a.work, env={"OMP_WAIT_POLICY": "passive"},
                              log=os.path.join(a.work, f"munsat_dry_{t}_{k}.log"))
             dt_k, r = parse_munsat(out)
             dt = dt or dt_k
             runs.append(r)
-            # SLOT: munsat-run wet (bench/wet/shear_wet.toml); pending until runtime/ has the wet model.
+            # munsat-run wet (bench/wet/shear_wet.toml); "pending" if munsat-run rejects it.
             if munsat_wet_note:
                 continue
             res = try_run([a.munsat, os.path.join(HERE, "shear_wet.toml"), "--threads", str(t),
                            "--set", f"particles.file={packing}", "--set", f"material.table={os.path.abspath(a.table)}",
-                           "--set", f"stage.0.u_c={u_c!r}", "--set", f"stage.1.max_steps={a.steps}",
+                           "--set", f"stage.0.u_c={u_c!r}", "--set", f"stage.1.max_steps={a.steps + a.warm}",
                            "--set", f"stage.1.rate={a.rate}"], a.work, env={"OMP_WAIT_POLICY": "passive"},
                           log=os.path.join(a.work, f"munsat_wet_{t}_{k}.log"))
             if res is None:
@@ -259,7 +272,8 @@ def main():
         f.write("# Wet DEM throughput (issue 5): munsat-run vs YADE capillary law vs LIGGGHTS easo, dry and wet\n\n")
         f.write(f"Generated by `{command}` on {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, CPU: {cpu} "
                 f"({os.cpu_count()} cores), load average at the end {' '.join(load)} (the machine is shared: other "
-                f"jobs ran at the same time). Best of {a.repeat} runs per configuration, dry and wet runs interleaved.\n\n")
+                f"jobs ran at the same time). Best of {a.repeat} runs per configuration, dry and wet runs interleaved. "
+                f"munsat-run: {os.path.relpath(a.munsat, ROOT)}, built from the work tree at {tree}.\n\n")
         f.write(f"Scene: the issue-4 benchmark packing ({n} spheres, mean radius {r_mean * 1e6:.4g} um, "
                 f"{nc_used} touching pairs, coordination {2 * nc_used / n:.2f}; bench/dem/prepare.toml), sheared "
                 f"along R = 1 at rate {a.rate} 1/s for {a.steps} steps, dt = {dt:.4g} s in every code. Wet: "
@@ -292,9 +306,11 @@ def main():
                     f"wet cost over dry: YADE {ratio(('YADE', False, t), ('YADE', True, t)):.2f}, "
                     f"LIGGGHTS {ratio(('LIGGGHTS', False, t), ('LIGGGHTS', True, t)):.2f}, "
                     f"munsat-run {ratio(('munsat-run', False, t), ('munsat-run', True, t)):.2f}\n")
-        f.write("\n(nan: a configuration that is pending or skipped.) munsat-run wet is a slot "
-                "(bench/wet/shear_wet.toml): it runs as soon as munsat-run accepts the issue-5 keys "
-                "([material] surface_tension, contact_angle, table; a `wet` stage with u_c).\n\n")
+        f.write("\n(nan: a configuration that is pending or skipped.) munsat-run wet: bench/wet/shear_wet.toml, "
+                "a `wet` stage with u_c and max_steps = 0 (bridges imposed at every contact from the table "
+                f"{os.path.relpath(os.path.abspath(a.table), ROOT)}, no re-equilibration), then the same strain_path; "
+                "munsat-run and YADE/LIGGGHTS time the steps after the first "
+                f"{a.warm} (munsat-run's steady wall time, YADE's O.run, LIGGGHTS's second run).\n\n")
         f.write("Notes: LIGGGHTS's easo model is volume based (Soulie's regression, Lian's rupture distance), not "
                 "suction based: the liquid content was matched to the u* = 20 bridge volume of equal spheres; its "
                 "viscous part is on. YADE's capillary law runs its bridge update serially (only the force "

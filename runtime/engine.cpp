@@ -218,7 +218,7 @@ void Engine::build_list() {
   for (auto& c : chunks) total += c.size();
   Pairs np_;
   np_.resize(total);
-  if (wet) np_.pb.resize(total);
+  if (wet) { np_.pb.resize(total); np_.fcap0.assign(total, 0.0); }
   {
     std::size_t k = 0;
     for (auto& ch : chunks)
@@ -238,7 +238,10 @@ void Engine::build_list() {
             }
             np_.touching[k] = pairs.touching[it->idx];
             np_.bridge[k] = pairs.bridge[it->idx];
-            if (wet && np_.bridge[k]) np_.pb[k] = pairs.pb[it->idx];  // the bridge survives the rebuild
+            if (wet && np_.bridge[k]) {  // the bridge survives the rebuild
+              np_.pb[k] = pairs.pb[it->idx];
+              np_.fcap0[k] = pairs.fcap0[it->idx];
+            }
           }
         }
         ++k;
@@ -318,6 +321,7 @@ void Engine::force_kernel(const Model& mdl) {
   double* __restrict npz = pairs.nprev[2].data();
   std::uint8_t* __restrict touch = pairs.touching.data();
   std::uint8_t* __restrict bridge = pairs.bridge.data();
+  double* __restrict FC0 = pairs.fcap0.data();  // wet only (empty when dry)
   Pairs::Out* __restrict OUT = pairs.out.data();
   const std::int32_t* __restrict PCH = pairs.pchunk.data();
   const std::int32_t* __restrict BOFF = pairs.boff.data();
@@ -372,6 +376,7 @@ void Engine::force_kernel(const Model& mdl) {
               if (pbk.ruptured(d - rs)) {
                 bridge[k] = 0;
                 pbk = munsat::PairBridge{};
+                pairs.fcap0[k] = 0.0;
                 OUT[k] = Pairs::Out{};
               } else {
                 const double fc = pbk.force_newton(d - rs), inv = 1.0 / d;
@@ -432,9 +437,10 @@ void Engine::force_kernel(const Model& mdl) {
         if constexpr (Model::capillary_type::active) {
           if (!bridge[k] && mdl.capillary.form_on_contact) {
             pairs.pb[k] = mdl.capillary.lookup->pair(ri, rj);
+            FC0[k] = pairs.pb[k].force_newton(0.0);
             bridge[k] = 1;
           }
-          if (bridge[k]) fcap = pairs.pb[k].force_newton(d - rs);
+          fcap = FC0[k];  // overlap: the bridge at contact (cached at formation)
         }
         const double fx = (fnm - fcap) * nx + Fx, fy = (fnm - fcap) * ny + Fy, fz = (fnm - fcap) * nz + Fz;
         const double cx = ny * Fz - nz * Fy, cy = nz * Fx - nx * Fz, cz = nx * Fy - ny * Fx;
@@ -479,8 +485,9 @@ void Engine::force_kernel(const Model& mdl) {
       if constexpr (Stress)
         for (int a = 0; a < 34; ++a) acc_all[ch][a] = acc[a];
     }
-    // boundary contributions in CSR order, then the SoA force / torque arrays
-#pragma omp for schedule(static)
+    // boundary contributions in CSR order, then the SoA force / torque arrays (nowait: the end
+    // of the parallel region is the barrier)
+#pragma omp for schedule(static) nowait
     for (int ch = 0; ch < kPartChunks; ++ch) {
       const std::size_t a0 = n * ch / kPartChunks, a1 = n * (ch + 1) / kPartChunks;
       double u = 0.0;
@@ -536,6 +543,11 @@ void Engine::compute_forces() {
     wet_model.normal = model.normal;
     wet_model.tangential = model.tangential;
     if (pairs.pb.size() != pairs.size()) pairs.pb.resize(pairs.size());
+    if (pairs.fcap0.size() != pairs.size()) {
+      pairs.fcap0.assign(pairs.size(), 0.0);
+      for (std::size_t k = 0; k < pairs.size(); ++k)
+        if (pairs.bridge[k]) pairs.fcap0[k] = pairs.pb[k].force_newton(0.0);
+    }
     if (want_sums_) force_kernel<WetLinearModel, true>(wet_model);
     else force_kernel<WetLinearModel, false>(wet_model);
     return;

@@ -67,6 +67,7 @@ struct Pairs {
   std::vector<std::uint8_t> touching;        // 1 while in contact
   std::vector<std::uint8_t> bridge;          // capillary slot (issue 5): 1 while a bridge lives
   std::vector<munsat::PairBridge> pb;        // wet scenes only (Engine::wet): the bridge of pair k
+  std::vector<double> fcap0;                // wet: its force at contact (N), 0 without a bridge (hot-loop cache)
   // per-step outputs, one cache line per pair for the gather (zero for pairs not in contact)
   struct alignas(64) Out {
     double fx = 0, fy = 0, fz = 0;  // total force on j (normal + shear)

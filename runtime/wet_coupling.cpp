@@ -89,6 +89,7 @@ void WetCoupling::attach(Engine& eng) {
   eng.wet_model.capillary.lookup = lookup_.get();
   eng.wet_model.capillary.form_on_contact = true;
   eng.pairs.pb.resize(eng.pairs.size());
+  eng.pairs.fcap0.resize(eng.pairs.size(), 0.0);
   update_range(eng);
 }
 
@@ -103,6 +104,7 @@ void WetCoupling::set_capillary_pressure(Engine& eng, double u_c, const std::str
   eng.wet_model.capillary.lookup = lookup_.get();
   auto& P = eng.pairs;
   P.pb.resize(P.size());
+  P.fcap0.assign(P.size(), 0.0);
   for (std::size_t k = 0; k < P.size(); ++k) {
     if (!P.bridge[k]) continue;
     const double gap = branch_vector(eng, k).norm() - eng.p.r[P.i[k]] - eng.p.r[P.j[k]];
@@ -111,6 +113,8 @@ void WetCoupling::set_capillary_pressure(Engine& eng, double u_c, const std::str
       P.bridge[k] = 0;
       P.pb[k] = PairBridge{};
       P.out[k] = Pairs::Out{};
+    } else {
+      P.fcap0[k] = P.pb[k].force_newton(0.0);
     }
   }
   update_range(eng);
@@ -120,6 +124,7 @@ std::int64_t WetCoupling::form_distant(Engine& eng) {
   if (eng.list_invalid()) eng.build_list();
   auto& P = eng.pairs;
   P.pb.resize(P.size());
+  P.fcap0.resize(P.size(), 0.0);
   std::int64_t formed = 0;
   for (std::size_t k = 0; k < P.size(); ++k) {
     if (P.bridge[k]) continue;
@@ -128,6 +133,7 @@ std::int64_t WetCoupling::form_distant(Engine& eng) {
     PairBridge b = lookup_->pair(ri, rj);
     if (b.ruptured(gap)) continue;
     P.pb[k] = std::move(b);
+    P.fcap0[k] = P.pb[k].force_newton(0.0);
     P.bridge[k] = 1;
     ++formed;
   }
@@ -137,8 +143,12 @@ std::int64_t WetCoupling::form_distant(Engine& eng) {
 void WetCoupling::restore_bridges(Engine& eng) {
   auto& P = eng.pairs;
   P.pb.assign(P.size(), PairBridge{});
+  P.fcap0.assign(P.size(), 0.0);
   for (std::size_t k = 0; k < P.size(); ++k)
-    if (P.bridge[k]) P.pb[k] = lookup_->pair(eng.p.r[P.i[k]], eng.p.r[P.j[k]]);
+    if (P.bridge[k]) {
+      P.pb[k] = lookup_->pair(eng.p.r[P.i[k]], eng.p.r[P.j[k]]);
+      P.fcap0[k] = P.pb[k].force_newton(0.0);
+    }
 }
 
 WetMeasure WetCoupling::measure(const Engine& eng) const {

@@ -218,7 +218,7 @@ void Engine::build_list() {
   for (auto& c : chunks) total += c.size();
   Pairs np_;
   np_.resize(total);
-  if (wet) { np_.pb.resize(total); np_.fcap0.assign(total, 0.0); }
+  if (wet) np_.size_wet();
   {
     std::size_t k = 0;
     for (auto& ch : chunks)
@@ -241,6 +241,7 @@ void Engine::build_list() {
             if (wet && np_.bridge[k]) {  // the bridge survives the rebuild
               np_.pb[k] = pairs.pb[it->idx];
               np_.fcap0[k] = pairs.fcap0[it->idx];
+              np_.hot[k] = pairs.hot[it->idx];
             }
           }
         }
@@ -322,6 +323,7 @@ void Engine::force_kernel(const Model& mdl) {
   std::uint8_t* __restrict touch = pairs.touching.data();
   std::uint8_t* __restrict bridge = pairs.bridge.data();
   double* __restrict FC0 = pairs.fcap0.data();  // wet only (empty when dry)
+  BridgeHot* __restrict HOT = pairs.hot.data();   // wet only
   Pairs::Out* __restrict OUT = pairs.out.data();
   const std::int32_t* __restrict PCH = pairs.pchunk.data();
   const std::int32_t* __restrict BOFF = pairs.boff.data();
@@ -354,6 +356,16 @@ void Engine::force_kernel(const Model& mdl) {
       double acc[34] = {0};  // [0..23] contacts, [24..32] sigma_cap (Eq. 5), [33] bridges
       const std::size_t jend = a1;
       for (std::size_t k = static_cast<std::size_t>(PCH[ch]); k < static_cast<std::size_t>(PCH[ch + 1]); ++k) {
+        if constexpr (Model::capillary_type::active) {
+          // bridges at a gap (bridged, not touching in the last step): prefetch the hot state 16
+          // pairs ahead and, 8 pairs ahead, the curve segment it used in the last step
+          const std::size_t kend = static_cast<std::size_t>(PCH[ch + 1]), kp = k + 16, kq = k + 8;
+          if (kp < kend && bridge[kp] && !touch[kp]) {
+            __builtin_prefetch(&HOT[kp]);
+            __builtin_prefetch(reinterpret_cast<const char*>(&HOT[kp]) + 64);
+          }
+          if (kq < kend && bridge[kq] && !touch[kq]) __builtin_prefetch(HOT[kq].seg + HOT[kq].hint);
+        }
         const int i = PI[k], j = PJ[k];
         const KPos Pi = KP[i], Pj = KP[j];
         const double dx = Pj.sx - Pi.sx + shx[k], dy = Pj.sy - Pi.sy + shy[k], dz = Pj.sz - Pi.sz + shz[k];
@@ -372,14 +384,12 @@ void Engine::force_kernel(const Model& mdl) {
             // a bridge at a gap: central attractive force until the gap reaches d_rupt
             if (bridge[k]) {
               const double d = std::sqrt(d2);
-              munsat::PairBridge& pbk = pairs.pb[k];
-              if (pbk.ruptured(d - rs)) {
-                bridge[k] = 0;
-                pbk = munsat::PairBridge{};
-                pairs.fcap0[k] = 0.0;
+              BridgeHot& hk = HOT[k];
+              if (hk.ruptured(d - rs)) {
+                pairs.clear_bridge(k);
                 OUT[k] = Pairs::Out{};
               } else {
-                const double fc = pbk.force_newton(d - rs), inv = 1.0 / d;
+                const double fc = hk.force(d - rs), inv = 1.0 / d;
                 const double fx = -fc * lx * inv, fy = -fc * ly * inv, fz = -fc * lz * inv;  // on j, towards i
                 FT& A = FTA[i];
                 A.fx -= fx; A.fy -= fy; A.fz -= fz;
@@ -436,9 +446,7 @@ void Engine::force_kernel(const Model& mdl) {
         double fcap = 0.0;  // wet: attractive bridge force, evaluated at contact while overlapping
         if constexpr (Model::capillary_type::active) {
           if (!bridge[k] && mdl.capillary.form_on_contact) {
-            pairs.pb[k] = mdl.capillary.lookup->pair(ri, rj);
-            FC0[k] = pairs.pb[k].force_newton(0.0);
-            bridge[k] = 1;
+            pairs.set_bridge(k, mdl.capillary.lookup->pair(ri, rj), mdl.capillary.lookup->scene().surface_tension);
           }
           fcap = FC0[k];  // overlap: the bridge at contact (cached at formation)
         }
@@ -542,12 +550,8 @@ void Engine::compute_forces() {
   if (wet) {
     wet_model.normal = model.normal;
     wet_model.tangential = model.tangential;
-    if (pairs.pb.size() != pairs.size()) pairs.pb.resize(pairs.size());
-    if (pairs.fcap0.size() != pairs.size()) {
-      pairs.fcap0.assign(pairs.size(), 0.0);
-      for (std::size_t k = 0; k < pairs.size(); ++k)
-        if (pairs.bridge[k]) pairs.fcap0[k] = pairs.pb[k].force_newton(0.0);
-    }
+    if (pairs.pb.size() != pairs.size() || pairs.hot.size() != pairs.size() || pairs.fcap0.size() != pairs.size())
+      throw std::logic_error("wet pair state not sized (WetCoupling::attach)");
     if (want_sums_) force_kernel<WetLinearModel, true>(wet_model);
     else force_kernel<WetLinearModel, false>(wet_model);
     return;

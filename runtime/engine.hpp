@@ -68,6 +68,23 @@ struct Pairs {
   std::vector<std::uint8_t> bridge;          // capillary slot (issue 5): 1 while a bridge lives
   std::vector<munsat::PairBridge> pb;        // wet scenes only (Engine::wet): the bridge of pair k
   std::vector<double> fcap0;                // wet: its force at contact (N), 0 without a bridge (hot-loop cache)
+  std::vector<BridgeHot> hot;               // wet: its hot scalars for the force at a gap (kernel)
+  // (re)sets the bridge of pair k (wet scenes): pb, fcap0, hot together
+  void set_bridge(std::size_t k, munsat::PairBridge b, double surface_tension) {
+    pb[k] = std::move(b);
+    fcap0[k] = pb[k].force_newton(0.0);
+    hot[k] = BridgeHot::of(pb[k], surface_tension);
+    bridge[k] = 1;
+  }
+  void clear_bridge(std::size_t k) {
+    pb[k] = munsat::PairBridge{};
+    fcap0[k] = 0.0;
+    hot[k] = BridgeHot{};
+    bridge[k] = 0;
+  }
+  void size_wet() {  // pb, fcap0, hot to the list size (new entries: no bridge)
+    pb.resize(size()); fcap0.resize(size(), 0.0); hot.resize(size());
+  }
   // per-step outputs, one cache line per pair for the gather (zero for pairs not in contact)
   struct alignas(64) Out {
     double fx = 0, fy = 0, fz = 0;  // total force on j (normal + shear)

@@ -88,8 +88,7 @@ void WetCoupling::attach(Engine& eng) {
   eng.wet = true;
   eng.wet_model.capillary.lookup = lookup_.get();
   eng.wet_model.capillary.form_on_contact = true;
-  eng.pairs.pb.resize(eng.pairs.size());
-  eng.pairs.fcap0.resize(eng.pairs.size(), 0.0);
+  eng.pairs.size_wet();
   update_range(eng);
 }
 
@@ -103,18 +102,15 @@ void WetCoupling::set_capillary_pressure(Engine& eng, double u_c, const std::str
   if (!eng.wet) attach(eng);
   eng.wet_model.capillary.lookup = lookup_.get();
   auto& P = eng.pairs;
-  P.pb.resize(P.size());
-  P.fcap0.assign(P.size(), 0.0);
+  P.size_wet();
+  const double gamma = lookup_->scene().surface_tension;
   for (std::size_t k = 0; k < P.size(); ++k) {
     if (!P.bridge[k]) continue;
     const double gap = branch_vector(eng, k).norm() - eng.p.r[P.i[k]] - eng.p.r[P.j[k]];
-    P.pb[k] = lookup_->pair(eng.p.r[P.i[k]], eng.p.r[P.j[k]]);
+    P.set_bridge(k, lookup_->pair(eng.p.r[P.i[k]], eng.p.r[P.j[k]]), gamma);
     if (P.pb[k].ruptured(gap)) {  // drying: beyond the new rupture distance
-      P.bridge[k] = 0;
-      P.pb[k] = PairBridge{};
+      P.clear_bridge(k);
       P.out[k] = Pairs::Out{};
-    } else {
-      P.fcap0[k] = P.pb[k].force_newton(0.0);
     }
   }
   update_range(eng);
@@ -123,8 +119,7 @@ void WetCoupling::set_capillary_pressure(Engine& eng, double u_c, const std::str
 std::int64_t WetCoupling::form_distant(Engine& eng) {
   if (eng.list_invalid()) eng.build_list();
   auto& P = eng.pairs;
-  P.pb.resize(P.size());
-  P.fcap0.resize(P.size(), 0.0);
+  P.size_wet();
   std::int64_t formed = 0;
   for (std::size_t k = 0; k < P.size(); ++k) {
     if (P.bridge[k]) continue;
@@ -132,9 +127,7 @@ std::int64_t WetCoupling::form_distant(Engine& eng) {
     const double gap = branch_vector(eng, k).norm() - ri - rj;
     PairBridge b = lookup_->pair(ri, rj);
     if (b.ruptured(gap)) continue;
-    P.pb[k] = std::move(b);
-    P.fcap0[k] = P.pb[k].force_newton(0.0);
-    P.bridge[k] = 1;
+    P.set_bridge(k, std::move(b), lookup_->scene().surface_tension);
     ++formed;
   }
   return formed;
@@ -142,13 +135,9 @@ std::int64_t WetCoupling::form_distant(Engine& eng) {
 
 void WetCoupling::restore_bridges(Engine& eng) {
   auto& P = eng.pairs;
-  P.pb.assign(P.size(), PairBridge{});
-  P.fcap0.assign(P.size(), 0.0);
+  P.size_wet();
   for (std::size_t k = 0; k < P.size(); ++k)
-    if (P.bridge[k]) {
-      P.pb[k] = lookup_->pair(eng.p.r[P.i[k]], eng.p.r[P.j[k]]);
-      P.fcap0[k] = P.pb[k].force_newton(0.0);
-    }
+    if (P.bridge[k]) P.set_bridge(k, lookup_->pair(eng.p.r[P.i[k]], eng.p.r[P.j[k]]), lookup_->scene().surface_tension);
 }
 
 WetMeasure WetCoupling::measure(const Engine& eng) const {

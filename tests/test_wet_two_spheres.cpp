@@ -183,3 +183,20 @@ TEST(WetTwoSpheres, BridgeSurvivesListRebuilds) {
   EXPECT_GE(t.eng.par.gap, dr);
   EXPECT_EQ(t.eng.par.gap, t.wet->max_rupture_gap_m());
 }
+
+// The kernel's BridgeHot (hot scalars copied out of the PairBridge, for prefetching) evaluates
+// the same formula as PairBridge::force_newton: bitwise the same force at every gap.
+TEST(WetTwoSpheres, KernelHotStateEqualsPairBridge) {
+  const double R1 = 12.5e-6, R2 = 13.0e-6;
+  TwoSpheres t(R1, R2, wet_test::kUc);
+  t.at_gap(-1e-4 * R1);
+  const PairBridge& b = *t.bridge();
+  BridgeHot h = BridgeHot::of(b, wet_test::kGamma);
+  const double dr = b.rupture_gap_m();
+  EXPECT_EQ(h.rupture_gap_m, dr);
+  for (int k = -5; k <= 1000; ++k) {
+    const double D = dr * k / 1000.0;
+    EXPECT_EQ(h.force(D), b.force_newton(D)) << D;
+    EXPECT_EQ(h.ruptured(D), b.ruptured(D)) << D;
+  }
+}

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <omp.h>
 #include <unistd.h>
 
 #include "common/input_error.hpp"
@@ -300,4 +301,56 @@ TEST(WetPacking, BadInputClearErrors) {
   std::vector<char*> argv;
   for (auto& s : args) argv.push_back(s.data());
   EXPECT_EQ(run_cli(static_cast<int>(argv.size()), argv.data()), 2);
+}
+
+// The wet kernel (bridge formation inside the chunked force pass) and the wet measurements keep
+// the result bitwise independent of the thread count.
+TEST(WetPacking, OneAndTwoThreadsGiveBitwiseIdenticalResults) {
+  const std::string scene = R"([material]
+table = ")" + wet_test::table_path() + R"("
+[particles]
+count = 1500
+[output]
+every = 200
+checkpoint = ""
+progress_interval = 0
+[[stage]]
+type = "generate"
+porosity = 0.68
+seed = 5
+[[stage]]
+type = "compact"
+p = 20e3
+friction_deg = 0.0
+max_rate = 2500.0
+max_steps = 2500
+[[stage]]
+type = "wet"
+u_c = 116800.0
+form_distant = true
+max_steps = 300
+[[stage]]
+type = "strain_path"
+R = 0.5
+rate = 50.0
+target = 0.5
+max_steps = 600
+)";
+  std::string csv[2];
+  std::vector<double> s0[2];
+  for (int t = 1; t <= 2; ++t) {
+    const std::string dir = tmpdir("threads" + std::to_string(t));
+    RunOptions o = quiet();
+    o.threads = t;
+    Runner r(parse_scene(scene, "wet", {"output.dir=\"" + dir + "\""}), o);
+    r.run();
+    ASSERT_GT(r.wet()->measure(r.eng).n_bridges, 1000);
+    std::ifstream in(fs::path(dir) / "timeseries.csv");
+    csv[t - 1].assign(std::istreambuf_iterator<char>(in), {});
+    s0[t - 1] = r.eng.p.s[0];
+  }
+  omp_set_num_threads(2);
+  EXPECT_GT(csv[0].size(), 1000u);
+  EXPECT_EQ(csv[0], csv[1]);
+  EXPECT_EQ(s0[0], s0[1]);
 }

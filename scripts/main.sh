@@ -1,13 +1,26 @@
 #!/usr/bin/env bash
-# The README's main command: install what is missing, build, generate the default capillary
-# table (water on glass), print its summary and plot F*, V* against the gap for a few suctions.
+# The README's main command: install what is missing, build, then
+#  1. munsat-tablegen: generate the default capillary table (water on glass, tables/water_glass.toml),
+#     print its summary and plot F*, V* against the gap for a few suctions;
+#  2. munsat-run: the embedded default scene (1000 spheres, compacted to 20 kPa, sheared along
+#     R = 1 of Eq. 6), its summary (stress, porosity, coordination) and a plot of the stress path.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bash "$root/scripts/setup.sh"
 bash "$root/scripts/build.sh"
 build=${MUNSAT_BUILD_DIR:-$root/build}
 out=${MUNSAT_OUT_DIR:-$root/out}
-mkdir -p "$out"
+mkdir -p "$out/default_scene"
+
+echo "== munsat-tablegen: default table"
 "$build/tablegen/munsat-tablegen" generate --spec "$root/tables/water_glass.toml" --out "$out/water_glass.h5"
 /usr/bin/python3 "$root/scripts/plot_table.py" "$out/water_glass.h5" "$out/bridges.png"
-echo "main: table $out/water_glass.h5, plot $out/bridges.png"
+
+echo "== munsat-run: embedded default scene"
+"$build/runtime/munsat-run" --set "output.dir=\"$out/default_scene\"" --set output.every=250 \
+  --set output.progress_interval=2.0
+/usr/bin/python3 "$root/scripts/plot_run.py" "$out/default_scene/timeseries.csv" "$out/default_scene.png"
+
+echo "== main: done"
+echo "   table:       $out/water_glass.h5   (plot $out/bridges.png)"
+echo "   DEM run:     $out/default_scene/timeseries.csv   (plot $out/default_scene.png)"

@@ -285,6 +285,9 @@ TEST(WetPacking, BadInputClearErrors) {
   expect_input_error([&] { make({"stage.2.u_c=1.0e7"}); }, "stage.2.u_c");  // u* ~ 1700 > 160
   expect_input_error([&] { make({"material.table=\"/nonexistent/table.h5\""}); }, "material.table");
   expect_input_error([&] { make({"material.surface_tension=-1.0"}); }, "material.surface_tension");
+  // a later wet stage (drying path) is checked against the table before the run starts
+  expect_input_error([&] { Runner r(parse_scene(wet_scene("[[stage]]\ntype = \"wet\"\nu_c = 1.0e7\n"), "wet", {}), quiet()); },
+                     "stage.3.u_c");
   // a wet stage without a table
   expect_input_error([&] { parse_scene("[[stage]]\ntype = \"generate\"\n[[stage]]\ntype = \"wet\"\nu_c = 1.0\n", "s", {}); },
                      "material.table");

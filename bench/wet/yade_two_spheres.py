@@ -23,7 +23,7 @@ tablegen = os.path.abspath(os.environ.get("TABLEGEN", os.path.join(ROOT, "build-
 theta = float(os.environ.get("THETA", "0"))
 ustar_tokens = os.environ.get("USTAR", "20,g:20,137.3").split(",")  # g:X = the files' grid u* nearest X
 ratios = [float(v) for v in os.environ.get("RATIOS", "1,1.5,2.6").split(",")]
-out_md = os.environ.get("OUT", os.path.join(ROOT, "bench", "results", "yade_two_spheres.md"))
+out_md = os.path.abspath(os.environ.get("OUT", os.path.join(ROOT, "bench", "results", "yade_two_spheres.md")))  # before the chdir
 
 gamma = 0.073
 R2 = 1e-4
@@ -60,7 +60,7 @@ def rupture(r, ustar):
 
 
 os.chdir(capdir)  # YADE opens M(r=X) in the working directory when the engine is constructed
-_, _, grid_u = read_grid(os.path.join(capdir, "M(r=1)"))
+_, grid_d, grid_u = read_grid(os.path.join(capdir, "M(r=1)"))
 ustars = [min(grid_u, key=lambda g: abs(math.log(max(g, 1e-300) / float(t[2:])))) if t.startswith("g:") else float(t)
           for t in ustar_tokens]
 results = []
@@ -128,9 +128,11 @@ for ustar in ustars:
 
 lines = ["# YADE's capillary law on munsat's exported files vs munsat-tablegen solve (two spheres)", "",
          f"Generated {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} by "
-         f"`CAPDIR={os.path.relpath(capdir, ROOT)} TABLEGEN={os.path.relpath(tablegen, ROOT)} yade -n -x bench/wet/yade_two_spheres.py` "
-         f"with files from `munsat-tablegen export-yade --theta {theta:g} --out-dir {os.path.relpath(capdir, ROOT)}` "
-         "(defaults: 80 distance blocks, u* = 0 then 349 geometric values 0.002 ... 5000).", "",
+         "`" + " ".join(f"{k}={os.environ[k]}" for k in ("CAPDIR", "TABLEGEN", "THETA", "USTAR", "RATIOS", "OUT")
+                  if k in os.environ) + " yade -n -x bench/wet/yade_two_spheres.py` "
+         f"with files from `munsat-tablegen export-yade --theta {theta:g} --out-dir {os.path.relpath(capdir, ROOT)} ...` "
+         f"(read from M(r=1): {len(grid_d)} distance blocks up to d* = {grid_d[-1]:.6g}, u* = 0 then {len(grid_u) - 1} "
+         f"geometric values {grid_u[1]:g} ... {grid_u[-1]:g}).", "",
          "F* = |fCap| / (2 pi gamma R2), V* = vMeniscus / R2^3 read from YADE's CapillaryPhys; reference: "
          "`munsat-tablegen solve --gap` at the same r, theta, u*, d*. r = 2.6 has no file: YADE interpolates "
          "between M(r=2) and M(r=3). 'node' = d* on a block distance (u* never is: YADE interpolates in u*).", "",

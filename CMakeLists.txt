@@ -13,7 +13,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(MUNSAT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MUNSAT_BUILD_BENCH "Build the Google Benchmark programs in bench/" ON)
-option(MUNSAT_NATIVE "Compile for the build machine's CPU (-march=native); OFF for portable binaries" ON)
+option(MUNSAT_NATIVE "Compile for the build machine's CPU (-march=native)" OFF)
 
 # Every dependency is a Debian package installed by scripts/setup.sh; nothing is fetched.
 find_package(SUNDIALS 6 REQUIRED COMPONENTS cvodes)

@@ -12,34 +12,17 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tests/cli_runner.hpp"
 #include "tests/reference_meridian.hpp"
 
 namespace {
 
 constexpr double deg = std::numbers::pi / 180.0;
 
-struct RunResult {
-  int exit_status = -1;
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
+using RunResult = munsat::testing::CliResult;
 
 RunResult run(const std::string& arguments) {
-  const std::string binary = MUNSAT_BINARY_DIR "/tablegen/munsat-tablegen";
-  const std::string err_file = std::string(::testing::TempDir()) + "munsat_cli_stderr.txt";
-  const std::string command = binary + " " + arguments + " 2>" + err_file;
-  RunResult result;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return result;
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), int(buffer.size()), pipe) != nullptr) result.out += buffer.data();
-  const int status = pclose(pipe);
-  result.exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  if (FILE* f = std::fopen(err_file.c_str(), "r")) {
-    while (std::fgets(buffer.data(), int(buffer.size()), f) != nullptr) result.err += buffer.data();
-    std::fclose(f);
-  }
-  return result;
+  return munsat::testing::run_cli(MUNSAT_BINARY_DIR "/tablegen/munsat-tablegen", arguments);
 }
 
 const char* const kKeys[] = {"r", "theta_deg", "ustar", "gap", "delta1_deg", "delta2_deg", "volume", "force",

@@ -10,6 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tests/cli_runner.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -28,13 +30,8 @@ struct CliRun {
 };
 
 CliRun run(const std::string& args) {
-  const std::string cmd = kExe + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (std::size_t n = fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
-  const int st = pclose(p);
-  return {WEXITSTATUS(st), out};
+  const munsat::testing::CliResult r = munsat::testing::run_cli(kExe, args);
+  return {r.exit_status, r.out + r.err};
 }
 
 std::string spec_file(const std::string& name, const std::string& text) {

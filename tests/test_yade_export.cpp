@@ -21,6 +21,7 @@
 #include "common/input_error.hpp"
 #include "tablegen/bridge_family.hpp"
 #include "tablegen/yade_export.hpp"
+#include "tests/cli_runner.hpp"
 #include "tests/reference_meridian.hpp"
 
 namespace {
@@ -235,24 +236,10 @@ TEST(YadeExport, ParserReadsWhatWasWrittenAndRejectsTruncatedFiles) {
   EXPECT_THROW(munsat::tablegen::parse_yade_file(dir / "truncated"), munsat::FileFormatError);
 }
 
-struct RunResult {
-  int exit_status = -1;
-  std::string out, err;
-};
+using RunResult = munsat::testing::CliResult;
 
 RunResult run(const std::string& arguments) {
-  const std::string binary = MUNSAT_BINARY_DIR "/tablegen/munsat-tablegen";
-  const std::string err_file = std::string(::testing::TempDir()) + "munsat_yade_cli_stderr.txt";
-  const std::string command = binary + " " + arguments + " 2>" + err_file;
-  RunResult result;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return result;
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), int(buffer.size()), pipe) != nullptr) result.out += buffer.data();
-  const int status = pclose(pipe);
-  result.exit_status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  result.err = slurp(err_file);
-  return result;
+  return munsat::testing::run_cli(MUNSAT_BINARY_DIR "/tablegen/munsat-tablegen", arguments);
 }
 
 TEST(YadeExportCli, WritesTheFilesAndListsThem) {

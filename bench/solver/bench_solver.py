@@ -163,7 +163,7 @@ def reference_checks(munsat, fams, yade_levels):
         two = next((z for z in by_dz if abs(z - 2 * h) < 1e-3 * h), None)
         if two is None:
             continue
-        worst = 0.0
+        worst, skipped = 0.0, 0
         for a in by_dz[h]['rows']:
             b = next(x for x in by_dz[two]['rows'] if (x['r'], x['theta_deg'], x['ustar'], x['delta1_deg']) ==
                      (a['r'], a['theta_deg'], a['ustar'], a['delta1_deg']))
@@ -171,11 +171,14 @@ def reference_checks(munsat, fams, yade_levels):
                      (a['r'], a['theta_deg'], a['ustar']))
             k = min(range(len(fams[i]['delta1_deg'])), key=lambda j: abs(fams[i]['delta1_deg'][j] - a['delta1_deg']))
             m = munsat['reference'][i]['at_delta1'][k]
+            if a['gap'] == b['gap'] and a['volume'] == b['volume']:
+                skipped += 1  # solveLaplace_uc halved the step itself (neck missed): h, 2h not what they say
+                continue
             term = make_fixture.termination(a['r'], a['theta_deg'], a['ustar'], a['delta2_deg'])
             for x in ('gap', 'volume'):
                 est = abs(a[x] - b[x]) + term['sensitivity'][x] * (3 * h + term['stop_bias_b'])
                 worst = max(worst, abs(a[x] - m[x]) / est)
-        pairs.append(dict(deltaZ=h, worst_error_over_bound=worst))
+        pairs.append(dict(deltaZ=h, worst_error_over_bound=worst, skipped_self_refined=skipped))
     return dict(worst_rel_diff_vs_quadrature=worst_quad, yade_error_over_bound=pairs)
 
 
@@ -315,6 +318,9 @@ def write_md(path, started, elapsed, load_before, exe, args, yade_levels, m1, m2
              f'{load_before[0]:.2f}), total {elapsed:.0f} s. Reproduce from the repository root, with '
              '`time_solver` built (target of bench/solver/CMakeLists.txt):\n')
     L.append(f'    {cmd}\n')
+    la = os.getloadavg()
+    L.append(f'Load average after the run: {la[0]:.2f} (other engineers share the 2 cores; munsat runs last, '
+             'so a rise during the run slows munsat, not YADE: the ratios are then conservative).\n')
     L.append(f'![chart](solver_speed_accuracy.png)\n')
     L.append(f'Sweep: {n} bridges on the stable branch, {len(SWEEP)} curves (r, theta, u*) = ' +
              ', '.join(f'({r}, {t}, {u})' for r, t, u, _ in SWEEP) + ', three filling angles each. '
@@ -377,7 +383,9 @@ def write_md(path, started, elapsed, load_before, exe, args, yade_levels, m1, m2
     for pr in checks['yade_error_over_bound']:
         L.append(f"- YADE at deltaZ {pr['deltaZ']:.0e} differs from it in d*, V* by at most "
                  f"{pr['worst_error_over_bound']:.2f} x YADE's own error bound |X(h) - X(2h)| + S_X (3h + b) "
-                 "(bench/yade_reference/README.md), h and 2h from this run.")
+                 "(bench/yade_reference/README.md), h and 2h from this run" +
+                 (f"; {pr['skipped_self_refined']} bridge(s) skipped, for which YADE's solveLaplace_uc had halved "
+                  "the step itself (neck missed) and returned identical results at h and 2h." if pr['skipped_self_refined'] else '.'))
     L.append("- YADE's error does not shrink with deltaZ everywhere: its stopping test `rho < 1.00001 rho_R` "
              "overshoots the contact line by b = 1e-5 rho_R / rho'_R whatever deltaZ (a floor of ~1e-5 relative "
              "in d*, V*), and below deltaZ ~ 2e-7 round-off grows (rho' is a difference quotient "

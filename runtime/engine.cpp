@@ -272,6 +272,21 @@ void Engine::index_pairs() {
   // pairs must be sorted by i (the build produces them so; checked here)
   for (std::size_t k = 1; k < total; ++k)
     if (q.i[k] < q.i[k - 1]) throw std::logic_error("pair list not sorted by i");
+  // hot index of the force pass: pairs of particle i are [ioff[i], ioff[i+1]), j and shift packed
+  q.ioff.assign(n + 1, 0);
+  for (std::size_t k = 0; k < total; ++k) ++q.ioff[q.i[k] + 1];
+  for (std::size_t k = 0; k < n; ++k) q.ioff[k + 1] += q.ioff[k];
+  q.js.resize(total);
+  for (std::size_t k = 0; k < total; ++k) {
+    q.js[k].j = q.j[k];
+    q.js[k].sx = static_cast<std::int8_t>(q.shift[0][k]);
+    q.js[k].sy = static_cast<std::int8_t>(q.shift[1][k]);
+    q.js[k].sz = static_cast<std::int8_t>(q.shift[2][k]);
+    q.js[k].pad = 0;
+    if (static_cast<double>(q.js[k].sx) != q.shift[0][k] || static_cast<double>(q.js[k].sy) != q.shift[1][k] ||
+        static_cast<double>(q.js[k].sz) != q.shift[2][k])
+      throw std::logic_error("pair image shift not a small integer");
+  }
   q.pchunk.assign(kPartChunks + 1, 0);
   {
     std::size_t k = 0;
@@ -301,7 +316,7 @@ void Engine::index_pairs() {
   }
 }
 
-template <class Model, bool Stress>
+template <class Model, bool Stress, bool Diag>
 void Engine::force_kernel(const Model& mdl) {
   const std::size_t n = p.size();
   const double h00 = H(0, 0), h01 = H(0, 1), h02 = H(0, 2), h10 = H(1, 0), h11 = H(1, 1),
@@ -312,9 +327,9 @@ void Engine::force_kernel(const Model& mdl) {
   kpos_.resize(n);
   kvel_.resize(n);
   ft_.resize(n);
-  const std::int32_t* __restrict PI = pairs.i.data(); const std::int32_t* __restrict PJ = pairs.j.data();
-  const double* __restrict shx = pairs.shift[0].data(); const double* __restrict shy = pairs.shift[1].data();
-  const double* __restrict shz = pairs.shift[2].data();
+  if (pairs.ioff.size() != n + 1 || pairs.js.size() != pairs.size()) index_pairs();
+  const std::int32_t* __restrict IOFF = pairs.ioff.data();
+  const Pairs::JS* __restrict JSA = pairs.js.data();
   const double* __restrict KN = pairs.kn.data();
   double* __restrict fsx = pairs.fs[0].data(); double* __restrict fsy = pairs.fs[1].data();
   double* __restrict fsz = pairs.fs[2].data();
@@ -355,7 +370,14 @@ void Engine::force_kernel(const Model& mdl) {
       for (std::size_t k = a0; k < a1; ++k) FTA[k] = FT{0, 0, 0, 0, 0, 0, 0, 0};
       double acc[34] = {0};  // [0..23] contacts, [24..32] sigma_cap (Eq. 5), [33] bridges
       const std::size_t jend = a1;
-      for (std::size_t k = static_cast<std::size_t>(PCH[ch]); k < static_cast<std::size_t>(PCH[ch + 1]); ++k) {
+      // i outer (pairs are sorted by i): i's kinematics loaded once, its force / torque summed in
+      // registers (no pair of i's block has i as j, so the summation order is unchanged)
+      for (std::size_t i = a0; i < a1; ++i) {
+      const KPos& Pi = KP[i];
+      const KVel& Vi = KV[i];
+      FT A = FTA[i];
+      const std::size_t kb = static_cast<std::size_t>(IOFF[i]), ke = static_cast<std::size_t>(IOFF[i + 1]);
+      for (std::size_t k = kb; k < ke; ++k) {
         if constexpr (Model::capillary_type::active) {
           // bridges at a gap (bridged, not touching in the last step): prefetch the hot state 16
           // pairs ahead and, 8 pairs ahead, the curve segment it used in the last step
@@ -366,12 +388,16 @@ void Engine::force_kernel(const Model& mdl) {
           }
           if (kq < kend && bridge[kq] && !touch[kq]) __builtin_prefetch(HOT[kq].seg + HOT[kq].hint);
         }
-        const int i = PI[k], j = PJ[k];
-        const KPos Pi = KP[i], Pj = KP[j];
-        const double dx = Pj.sx - Pi.sx + shx[k], dy = Pj.sy - Pi.sy + shy[k], dz = Pj.sz - Pi.sz + shz[k];
-        const double lx = h00 * dx + h01 * dy + h02 * dz;
-        const double ly = h10 * dx + h11 * dy + h12 * dz;
-        const double lz = h20 * dx + h21 * dy + h22 * dz;
+        const Pairs::JS jk = JSA[k];
+        const int j = jk.j;
+        const KPos Pj = KP[j];
+        const double dx = Pj.sx - Pi.sx + static_cast<double>(jk.sx), dy = Pj.sy - Pi.sy + static_cast<double>(jk.sy),
+                     dz = Pj.sz - Pi.sz + static_cast<double>(jk.sz);
+        // Diag: H and L diagonal (orthogonal cell, diagonal velocity gradient: every stage type),
+        // the off-diagonal products are exact zeros and are skipped
+        const double lx = Diag ? h00 * dx : h00 * dx + h01 * dy + h02 * dz;
+        const double ly = Diag ? h11 * dy : h10 * dx + h11 * dy + h12 * dz;
+        const double lz = Diag ? h22 * dz : h20 * dx + h21 * dy + h22 * dz;
         const double d2 = lx * lx + ly * ly + lz * lz;
         const double ri = Pi.r, rj = Pj.r, rs = ri + rj;
         const bool boundary = static_cast<std::size_t>(j) >= jend;
@@ -391,7 +417,6 @@ void Engine::force_kernel(const Model& mdl) {
               } else {
                 const double fc = hk.force(d - rs), inv = 1.0 / d;
                 const double fx = -fc * lx * inv, fy = -fc * ly * inv, fz = -fc * lz * inv;  // on j, towards i
-                FT& A = FTA[i];
                 A.fx -= fx; A.fy -= fy; A.fz -= fz;
                 if (!boundary) {
                   FT& B = FTA[j];
@@ -414,7 +439,6 @@ void Engine::force_kernel(const Model& mdl) {
         }
         const double d = std::sqrt(d2), inv = 1.0 / d;
         const double nx = lx * inv, ny = ly * inv, nz = lz * inv;
-        const KVel& Vi = KV[i];
         const KVel& Vj = KV[j];
         double Fx, Fy, Fz;
         if (!touch[k]) {
@@ -435,9 +459,12 @@ void Engine::force_kernel(const Model& mdl) {
         npx[k] = nx; npy[k] = ny; npz[k] = nz;
         // relative velocity of j's contact point w.r.t. i's: v_j - v_i + L l - (r_i w_i + r_j w_j) x n
         const double ox = ri * Vi.wx + rj * Vj.wx, oy = ri * Vi.wy + rj * Vj.wy, oz = ri * Vi.wz + rj * Vj.wz;
-        const double vrx = Vj.vx - Vi.vx + l00 * lx + l01 * ly + l02 * lz - (oy * nz - oz * ny);
-        const double vry = Vj.vy - Vi.vy + l10 * lx + l11 * ly + l12 * lz - (oz * nx - ox * nz);
-        const double vrz = Vj.vz - Vi.vz + l20 * lx + l21 * ly + l22 * lz - (ox * ny - oy * nx);
+        const double Llx = Diag ? Vj.vx - Vi.vx + l00 * lx : Vj.vx - Vi.vx + l00 * lx + l01 * ly + l02 * lz;
+        const double Lly = Diag ? Vj.vy - Vi.vy + l11 * ly : Vj.vy - Vi.vy + l10 * lx + l11 * ly + l12 * lz;
+        const double Llz = Diag ? Vj.vz - Vi.vz + l22 * lz : Vj.vz - Vi.vz + l20 * lx + l21 * ly + l22 * lz;
+        const double vrx = Llx - (oy * nz - oz * ny);
+        const double vry = Lly - (oz * nx - ox * nz);
+        const double vrz = Llz - (ox * ny - oy * nx);
         const double vn = vrx * nx + vry * ny + vrz * nz;
         PairKinematics kin{nx, ny, nz, rs - d, vrx - vn * nx, vry - vn * ny, vrz - vn * nz, KN[k]};
         const double fnm = Model::normal_type::force(kin);
@@ -453,7 +480,6 @@ void Engine::force_kernel(const Model& mdl) {
         const double fx = (fnm - fcap) * nx + Fx, fy = (fnm - fcap) * ny + Fy, fz = (fnm - fcap) * nz + Fz;
         const double cx = ny * Fz - nz * Fy, cy = nz * Fx - nx * Fz, cz = nx * Fy - ny * Fx;
         const double h = 0.5 * (rs - d);
-        FT& A = FTA[i];
         const double ai = ri - h;
         A.fx -= fx; A.fy -= fy; A.fz -= fz;
         A.tx -= ai * cx; A.ty -= ai * cy; A.tz -= ai * cz;
@@ -489,6 +515,8 @@ void Engine::force_kernel(const Model& mdl) {
             }
           }
         }
+      }
+      FTA[i] = A;
       }
       if constexpr (Stress)
         for (int a = 0; a < 34; ++a) acc_all[ch][a] = acc[a];
@@ -547,17 +575,31 @@ void Engine::force_kernel(const Model& mdl) {
 void Engine::compute_forces() {
   if (dt <= 0.0) update_dt();
   if (list_invalid()) build_list();
+  // orthogonal cell and diagonal velocity gradient: the kernel skips the zero products
+  const bool diag = H(0, 1) == 0.0 && H(0, 2) == 0.0 && H(1, 0) == 0.0 && H(1, 2) == 0.0 && H(2, 0) == 0.0 &&
+                    H(2, 1) == 0.0 && L(0, 1) == 0.0 && L(0, 2) == 0.0 && L(1, 0) == 0.0 && L(1, 2) == 0.0 &&
+                    L(2, 0) == 0.0 && L(2, 1) == 0.0;
   if (wet) {
     wet_model.normal = model.normal;
     wet_model.tangential = model.tangential;
     if (pairs.pb.size() != pairs.size() || pairs.hot.size() != pairs.size() || pairs.fcap0.size() != pairs.size())
       throw std::logic_error("wet pair state not sized (WetCoupling::attach)");
-    if (want_sums_) force_kernel<WetLinearModel, true>(wet_model);
-    else force_kernel<WetLinearModel, false>(wet_model);
+    if (diag) {
+      if (want_sums_) force_kernel<WetLinearModel, true, true>(wet_model);
+      else force_kernel<WetLinearModel, false, true>(wet_model);
+    } else {
+      if (want_sums_) force_kernel<WetLinearModel, true, false>(wet_model);
+      else force_kernel<WetLinearModel, false, false>(wet_model);
+    }
     return;
   }
-  if (want_sums_) force_kernel<DryLinearModel, true>(model);
-  else force_kernel<DryLinearModel, false>(model);
+  if (diag) {
+    if (want_sums_) force_kernel<DryLinearModel, true, true>(model);
+    else force_kernel<DryLinearModel, false, true>(model);
+  } else {
+    if (want_sums_) force_kernel<DryLinearModel, true, false>(model);
+    else force_kernel<DryLinearModel, false, false>(model);
+  }
 }
 
 void Engine::integrate() {

@@ -98,6 +98,11 @@ struct Pairs {
   // force-pass layout (see Engine::force_kernel): pair offset of each fixed particle chunk, and
   // per particle the "boundary" pairs where it is j and i lies in an earlier chunk
   std::vector<std::int32_t> pchunk, boff, bent;
+  // force-pass hot index (built by index_pairs, not checkpointed): first pair of each particle
+  // as i (pairs are sorted by i), and j with its integer image shift packed in 8 bytes
+  struct JS { std::int32_t j; std::int8_t sx, sy, sz, pad; };
+  std::vector<std::int32_t> ioff;
+  std::vector<JS> js;
   std::size_t size() const { return i.size(); }
   void resize(std::size_t n);
 };
@@ -185,7 +190,7 @@ class Engine {
                     std::int64_t& n_rattlers) const;
 
  private:
-  template <class Model, bool Stress>
+  template <class Model, bool Stress, bool Diag>
   void force_kernel(const Model& model);
   struct alignas(64) FT { double fx, fy, fz, tx, ty, tz, p0, p1; };
   std::vector<FT> ft_;

@@ -41,7 +41,7 @@ struct BridgeParameters {
 // over r in [1, 10], theta in [0, 60] deg, u* in [0.5, 5000], gaps from contact to 0.995 d_rupt
 // the worst relative deviation from tests/reference_meridian.hpp is ~2.5e-9 (at 1e-10 it is
 // ~8e-9, too close to the 1e-8 target); identity residual <= ~1.2e-10 (~1.4e-9 at 1e-10).
-// Cost: ~60 CVODES steps, ~85-100 us CPU per solve at 1e-11 (~50 steps, ~80 us at 1e-10) on the
+// Cost: ~60 CVODES steps, ~55-60 us CPU per solve at 1e-11 (~50 steps, ~48 us at 1e-10) on the
 // shared 2-core VM (test BridgeSolverCost.MicrosecondsPerSolve prints the numbers).
 struct SolverAccuracy {
   double rel_tol = 1e-11;

@@ -1,5 +1,6 @@
 // Every malformed scene gets an InputError naming the key, and munsat-run exits with status 2.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -41,7 +42,7 @@ int cli(const std::vector<std::string>& args) {
 }
 
 std::string write_tmp(const std::string& name, const std::string& text) {
-  const auto dir = std::filesystem::temp_directory_path() / "munsat_test_runtime_input";
+  const auto dir = std::filesystem::temp_directory_path() / ("munsat_test_runtime_input_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   const auto p = dir / (name + ".toml");
   std::ofstream(p) << text;

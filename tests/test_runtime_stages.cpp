@@ -1,6 +1,7 @@
 // Stage-level behaviour: isotropic compaction reaches its target (checked by an independent
 // Love-Weber sum over the final state), 1 vs 2 threads bitwise identical, resume = uninterrupted.
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <omp.h>
 
 #include <cmath>
@@ -24,7 +25,7 @@ std::string slurp(const fs::path& p) {
 }
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / "munsat_test_runtime_stages" / name;
+  const fs::path d = fs::temp_directory_path() / ("munsat_test_runtime_stages_" + std::to_string(getpid())) / name;
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

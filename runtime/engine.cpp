@@ -1,5 +1,7 @@
 #include "runtime/engine.hpp"
 
+#include <type_traits>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -579,27 +581,26 @@ void Engine::compute_forces() {
   const bool diag = H(0, 1) == 0.0 && H(0, 2) == 0.0 && H(1, 0) == 0.0 && H(1, 2) == 0.0 && H(2, 0) == 0.0 &&
                     H(2, 1) == 0.0 && L(0, 1) == 0.0 && L(0, 2) == 0.0 && L(1, 0) == 0.0 && L(1, 2) == 0.0 &&
                     L(2, 0) == 0.0 && L(2, 1) == 0.0;
+  // One instantiation per (model, sums wanted, diagonal cell): chosen once per force pass.
+  const auto run_kernel = [&](auto& m) {
+    using M = std::remove_reference_t<decltype(m)>;
+    if (diag) {
+      if (want_sums_) force_kernel<M, true, true>(m);
+      else force_kernel<M, false, true>(m);
+    } else {
+      if (want_sums_) force_kernel<M, true, false>(m);
+      else force_kernel<M, false, false>(m);
+    }
+  };
   if (wet) {
     wet_model.normal = model.normal;
     wet_model.tangential = model.tangential;
     if (pairs.pb.size() != pairs.size() || pairs.hot.size() != pairs.size() || pairs.fcap0.size() != pairs.size())
       throw std::logic_error("wet pair state not sized (WetCoupling::attach)");
-    if (diag) {
-      if (want_sums_) force_kernel<WetLinearModel, true, true>(wet_model);
-      else force_kernel<WetLinearModel, false, true>(wet_model);
-    } else {
-      if (want_sums_) force_kernel<WetLinearModel, true, false>(wet_model);
-      else force_kernel<WetLinearModel, false, false>(wet_model);
-    }
+    run_kernel(wet_model);
     return;
   }
-  if (diag) {
-    if (want_sums_) force_kernel<DryLinearModel, true, true>(model);
-    else force_kernel<DryLinearModel, false, true>(model);
-  } else {
-    if (want_sums_) force_kernel<DryLinearModel, true, false>(model);
-    else force_kernel<DryLinearModel, false, false>(model);
-  }
+  run_kernel(model);
 }
 
 void Engine::integrate() {

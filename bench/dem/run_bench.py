@@ -121,6 +121,19 @@ def parse_liggghts(out):
     return wall, procs, steps, nc, float("nan")
 
 
+def machine_state():
+    """CPU model name and the three load averages, for the report header."""
+    cpu = ""
+    try:
+        with open("/proc/cpuinfo") as f:
+            cpu = next(l.split(":", 1)[1].strip() for l in f if l.startswith("model name"))
+    except Exception:
+        pass
+    with open("/proc/loadavg") as f:
+        load = f.read().split()[:3]
+    return cpu, load
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--munsat", default=os.path.join(ROOT, "build-dem", "runtime", "munsat-run"),
@@ -235,13 +248,7 @@ def main():
             f.write(f"{r['code']},{r['threads']},{r['steps']},{r['wall_s']:.6g},{r['contacts']:.0f},{nc_munsat},"
                     f"{r['p_Pa']:.6g},{r['contact_steps_per_s']:.6g},{r['per_core']:.6g},"
                     + ",".join(f"{ratio(l, r):.4g}" for l in labels) + "\n")
-    cpu = ""
-    try:
-        with open("/proc/cpuinfo") as f:
-            cpu = next(l.split(":", 1)[1].strip() for l in f if l.startswith("model name"))
-    except Exception:
-        pass
-    load = open("/proc/loadavg").read().split()[:3]
+    cpu, load = machine_state()
     md = os.path.join(a.results, "dem_throughput.md")
     with open(md, "w") as f:
         f.write("# DEM throughput: munsat-run vs LIGGGHTS vs YADE\n\n")

@@ -260,13 +260,7 @@ def main():
             f.write(f"{r['code']},{int(r['wet'])},{r['threads']},{r['steps']},{r['wall_s']:.6g},{r['contacts']:.0f},"
                     f"{r.get('bridges', '')},{nc_used},{r['contact_steps_per_s']:.6g},{r['per_core']:.6g},{cost:.4g},"
                     f"\"{r['note']}\"\n")
-    cpu = ""
-    try:
-        with open("/proc/cpuinfo") as f:
-            cpu = next(l.split(":", 1)[1].strip() for l in f if l.startswith("model name"))
-    except Exception:
-        pass
-    load = open("/proc/loadavg").read().split()[:3]
+    cpu, load = dem.machine_state()
     md = os.path.join(a.results, "wet_throughput.md")
     with open(md, "w") as f:
         f.write("# Wet DEM throughput (issue 5): munsat-run vs YADE capillary law vs LIGGGHTS easo, dry and wet\n\n")

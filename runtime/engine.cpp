@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <numeric>
 #include <stdexcept>
 
@@ -318,6 +319,111 @@ void Engine::index_pairs() {
   }
 }
 
+// ---- touching pairs in blocks (force_kernel) ----------------------------------------------
+// The pair pass classifies each pair (touching or not) in scalar code and appends the touching
+// ones (and, wet, the bridges at a gap) to a small structure-of-arrays block; the contact law
+// then runs over the whole block as one branch-free loop (SIMD lanes), and a last scalar loop
+// adds the forces to the spheres in pair order. Every pair sees exactly the operations of the
+// former one-pair-at-a-time loop in the same order (no FMA contraction in any variant), so the
+// result is bitwise the same whichever variant runs (SSE2 by default, AVX2 when the CPU has it).
+namespace {
+constexpr int kBlock = 64;
+struct alignas(64) Block {
+  // inputs (gathered by the pair pass)
+  alignas(64) double lx[kBlock], ly[kBlock], lz[kBlock], d2[kBlock], rs[kBlock];
+  alignas(64) double dvx[kBlock], dvy[kBlock], dvz[kBlock];   // v_j - v_i
+  alignas(64) double swx[kBlock], swy[kBlock], swz[kBlock];   // w_i + w_j
+  alignas(64) double ox[kBlock], oy[kBlock], oz[kBlock];      // r_i w_i + r_j w_j
+  alignas(64) double kn[kBlock], fcap[kBlock];
+  alignas(64) double Fx[kBlock], Fy[kBlock], Fz[kBlock];      // shear force in (0 if new), out
+  alignas(64) double npx[kBlock], npy[kBlock], npz[kBlock];   // previous normal in, normal out
+  // outputs
+  alignas(64) double fn[kBlock], fx[kBlock], fy[kBlock], fz[kBlock];
+  alignas(64) double cx[kBlock], cy[kBlock], cz[kBlock], h[kBlock];
+  alignas(64) double gx[kBlock], gy[kBlock], gz[kBlock];      // wet: force on j of a bridge at a gap
+  // per slot: pair, i, j; kind 0 contact, 1 bridge at a gap (wet, force in fx..fz by the pair pass)
+  std::int32_t k[kBlock], i[kBlock], j[kBlock];
+  std::uint8_t kind[kBlock];
+};
+struct BlockConsts {
+  double dt, ratio, tan_phi;
+  double l00, l01, l02, l10, l11, l12, l20, l21, l22;
+};
+
+template <class Model, bool Diag>
+inline __attribute__((always_inline)) void block_body(Block& b, int cnt, const BlockConsts& c) {
+  const double dtl = c.dt;
+  CoulombTangential tang;
+  tang.ratio = c.ratio; tang.tan_phi = c.tan_phi;
+  // the constants as locals (they cannot alias the block's arrays)
+  const double l00 = c.l00, l01 = c.l01, l02 = c.l02, l10 = c.l10, l11 = c.l11, l12 = c.l12, l20 = c.l20,
+               l21 = c.l21, l22 = c.l22;
+#pragma omp simd
+  for (int m = 0; m < cnt; ++m) {
+    const double lx = b.lx[m], ly = b.ly[m], lz = b.lz[m], rs = b.rs[m];
+    const double d = std::sqrt(b.d2[m]), inv = 1.0 / d;
+    const double nx = lx * inv, ny = ly * inv, nz = lz * inv;
+    double Fx = b.Fx[m], Fy = b.Fy[m], Fz = b.Fz[m];
+    {
+      // rotate with the normal: F -= F x (n_prev x n) (F = +0 for a new contact stays +0)
+      const double px = b.npx[m], py = b.npy[m], pz = b.npz[m];
+      const double ax = py * nz - pz * ny, ay = pz * nx - px * nz, az = px * ny - py * nx;
+      double gx = Fy * az - Fz * ay, gy = Fz * ax - Fx * az, gz = Fx * ay - Fy * ax;
+      Fx -= gx; Fy -= gy; Fz -= gz;
+      // twist: F -= F x (0.5 dt n.(w_i + w_j) n)
+      const double ang = 0.5 * dtl * (nx * b.swx[m] + ny * b.swy[m] + nz * b.swz[m]);
+      const double tx = ang * nx, ty = ang * ny, tz = ang * nz;
+      gx = Fy * tz - Fz * ty; gy = Fz * tx - Fx * tz; gz = Fx * ty - Fy * tx;
+      Fx -= gx; Fy -= gy; Fz -= gz;
+    }
+    b.npx[m] = nx; b.npy[m] = ny; b.npz[m] = nz;
+    // relative velocity of j's contact point w.r.t. i's: v_j - v_i + L l - (r_i w_i + r_j w_j) x n
+    const double ox = b.ox[m], oy = b.oy[m], oz = b.oz[m];
+    const double Llx = Diag ? b.dvx[m] + l00 * lx : b.dvx[m] + l00 * lx + l01 * ly + l02 * lz;
+    const double Lly = Diag ? b.dvy[m] + l11 * ly : b.dvy[m] + l10 * lx + l11 * ly + l12 * lz;
+    const double Llz = Diag ? b.dvz[m] + l22 * lz : b.dvz[m] + l20 * lx + l21 * ly + l22 * lz;
+    const double vrx = Llx - (oy * nz - oz * ny);
+    const double vry = Lly - (oz * nx - ox * nz);
+    const double vrz = Llz - (ox * ny - oy * nx);
+    const double vn = vrx * nx + vry * ny + vrz * nz;
+    const double kn = b.kn[m];
+    const double fnm = Model::normal_type::force(kn, rs - d);
+    tang.update(kn, vrx - vn * nx, vry - vn * ny, vrz - vn * nz, dtl, fnm, Fx, Fy, Fz);
+    b.Fx[m] = Fx; b.Fy[m] = Fy; b.Fz[m] = Fz;
+    const double fcap = b.fcap[m];  // 0 when dry (x - 0.0 == x)
+    b.fn[m] = fnm;
+    b.fx[m] = (fnm - fcap) * nx + Fx; b.fy[m] = (fnm - fcap) * ny + Fy; b.fz[m] = (fnm - fcap) * nz + Fz;
+    b.cx[m] = ny * Fz - nz * Fy; b.cy[m] = nz * Fx - nx * Fz; b.cz[m] = nx * Fy - ny * Fx;
+    b.h[m] = 0.5 * (rs - d);
+  }
+}
+
+template <class Model, bool Diag>
+void block_default(Block& b, int cnt, const BlockConsts& c) {
+  block_body<Model, Diag>(b, cnt, c);
+}
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+// AVX2 without FMA: the same IEEE operations four lanes at a time (bitwise the default's result)
+template <class Model, bool Diag>
+__attribute__((target("avx2"))) void block_avx2(Block& b, int cnt, const BlockConsts& c) {
+  block_body<Model, Diag>(b, cnt, c);
+}
+inline bool cpu_avx2() {
+  static const bool has = [] {
+    const char* e = std::getenv("MUNSAT_NO_AVX2");  // forces the portable variant (tests, A/B)
+    if (e && *e && *e != '0') return false;
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") != 0;
+  }();
+  return has;
+}
+#else
+template <class Model, bool Diag>
+void block_avx2(Block& b, int cnt, const BlockConsts& c) { block_body<Model, Diag>(b, cnt, c); }
+inline bool cpu_avx2() { return false; }
+#endif
+}  // namespace
+
 template <class Model, bool Stress, bool Diag>
 void Engine::force_kernel(const Model& mdl) {
   const std::size_t n = p.size();
@@ -353,6 +459,8 @@ void Engine::force_kernel(const Model& mdl) {
   const auto& tang = mdl.tangential;
   const bool want = want_sums_;
 
+  const BlockConsts bc{dtl, tang.ratio, tang.tan_phi, l00, l01, l02, l10, l11, l12, l20, l21, l22};
+  const bool use_avx2 = cpu_avx2();
   const bool pack = !kin_valid_;
 #pragma omp parallel if (n > 1000)
   {
@@ -365,19 +473,95 @@ void Engine::force_kernel(const Model& mdl) {
         KV[k] = {p.v[0][k], p.v[1][k], p.v[2][k], 0.0, p.w[0][k], p.w[1][k], p.w[2][k], 0.0};
       }
     }
-    // pair forces, chunk by chunk: own pairs summed directly, boundary pairs stored
+    // pair forces, chunk by chunk: own pairs summed directly, boundary pairs stored. The pairs
+    // of a chunk go through a Block (see block_body): classified and gathered here, the contact
+    // law over the block, then the block's forces into the spheres in pair order.
+    Block blk;  // per thread
 #pragma omp for schedule(static)
     for (int ch = 0; ch < kPartChunks; ++ch) {
       const std::size_t a0 = n * ch / kPartChunks, a1 = n * (ch + 1) / kPartChunks;
       for (std::size_t k = a0; k < a1; ++k) FTA[k] = FT{0, 0, 0, 0, 0, 0, 0, 0};
       double acc[34] = {0};  // [0..23] contacts, [24..32] sigma_cap (Eq. 5), [33] bridges
       const std::size_t jend = a1;
-      // i outer (pairs are sorted by i): i's kinematics loaded once, its force / torque summed in
-      // registers (no pair of i's block has i as j, so the summation order is unchanged)
+      int cnt = 0;
+      const auto flush = [&]() {
+        if (use_avx2) block_avx2<Model, Diag>(blk, cnt, bc);
+        else block_default<Model, Diag>(blk, cnt, bc);
+        for (int m = 0; m < cnt; ++m) {
+          const std::size_t k = static_cast<std::size_t>(blk.k[m]);
+          const int i = blk.i[m], j = blk.j[m];
+          const bool boundary = static_cast<std::size_t>(j) >= jend;
+          FT& A = FTA[i];
+          const double lx = blk.lx[m], ly = blk.ly[m], lz = blk.lz[m];
+          if constexpr (Model::capillary_type::active) {
+            if (blk.kind[m]) {  // a bridge at a gap: central force from the pair pass
+              const double fx = blk.gx[m], fy = blk.gy[m], fz = blk.gz[m];
+              A.fx -= fx; A.fy -= fy; A.fz -= fz;
+              if (!boundary) {
+                FT& B = FTA[j];
+                B.fx += fx; B.fy += fy; B.fz += fz;
+              } else {
+                Pairs::Out o;
+                o.fx = fx; o.fy = fy; o.fz = fz;
+                OUT[k] = o;
+              }
+              if constexpr (Stress) {
+                const double fl[3] = {fx, fy, fz}, ll[3] = {lx, ly, lz};
+                for (int a = 0; a < 3; ++a)
+                  for (int b = 0; b < 3; ++b) acc[24 + 3 * a + b] += fl[a] * ll[b];
+                acc[33] += 1.0;
+              }
+              continue;
+            }
+          }
+          const double fx = blk.fx[m], fy = blk.fy[m], fz = blk.fz[m];
+          const double cx = blk.cx[m], cy = blk.cy[m], cz = blk.cz[m], h = blk.h[m], fnm = blk.fn[m];
+          const double Fx = blk.Fx[m], Fy = blk.Fy[m], Fz = blk.Fz[m];
+          const double nx = blk.npx[m], ny = blk.npy[m], nz = blk.npz[m];
+          fsx[k] = Fx; fsy[k] = Fy; fsz[k] = Fz;
+          npx[k] = nx; npy[k] = ny; npz[k] = nz;
+          const double ai = KP[i].r - h;
+          A.fx -= fx; A.fy -= fy; A.fz -= fz;
+          A.tx -= ai * cx; A.ty -= ai * cy; A.tz -= ai * cz;
+          if (!boundary) {
+            FT& B = FTA[j];
+            const double aj = KP[j].r - h;
+            B.fx += fx; B.fy += fy; B.fz += fz;
+            B.tx -= aj * cx; B.ty -= aj * cy; B.tz -= aj * cz;
+          }
+          if (boundary || Stress) {
+            Pairs::Out o;
+            o.fx = fx; o.fy = fy; o.fz = fz; o.cx = cx; o.cy = cy; o.cz = cz; o.h = h; o.fn = fnm;
+            OUT[k] = o;
+          }
+          if constexpr (Stress) {
+            const double fcap = blk.fcap[m];
+            const double nl[3] = {fnm * nx, fnm * ny, fnm * nz};
+            const double tl[3] = {Fx, Fy, Fz};
+            const double ll[3] = {lx, ly, lz};
+            for (int a = 0; a < 3; ++a)
+              for (int b = 0; b < 3; ++b) { acc[3 * a + b] += nl[a] * ll[b]; acc[12 + 3 * a + b] += tl[a] * ll[b]; }
+            acc[9] += KN[k] * lx * lx * nx * nx;
+            acc[10] += KN[k] * ly * ly * ny * ny;
+            acc[11] += KN[k] * lz * lz * nz * nz;
+            acc[21] += std::sqrt((fx + fcap * nx) * (fx + fcap * nx) + (fy + fcap * ny) * (fy + fcap * ny) +
+                                 (fz + fcap * nz) * (fz + fcap * nz));
+            acc[22] += 1.0;
+            if constexpr (Model::capillary_type::active) {
+              if (bridge[k]) {
+                const double fl[3] = {-fcap * nx, -fcap * ny, -fcap * nz};
+                for (int a = 0; a < 3; ++a)
+                  for (int b = 0; b < 3; ++b) acc[24 + 3 * a + b] += fl[a] * ll[b];
+                acc[33] += 1.0;
+              }
+            }
+          }
+        }
+        cnt = 0;
+      };
       for (std::size_t i = a0; i < a1; ++i) {
-      const KPos& Pi = KP[i];
+      const KPos Pi = KP[i];
       const KVel& Vi = KV[i];
-      FT A = FTA[i];
       const std::size_t kb = static_cast<std::size_t>(IOFF[i]), ke = static_cast<std::size_t>(IOFF[i + 1]);
       for (std::size_t k = kb; k < ke; ++k) {
         if constexpr (Model::capillary_type::active) {
@@ -402,7 +586,6 @@ void Engine::force_kernel(const Model& mdl) {
         const double lz = Diag ? h22 * dz : h20 * dx + h21 * dy + h22 * dz;
         const double d2 = lx * lx + ly * ly + lz * lz;
         const double ri = Pi.r, rj = Pj.r, rs = ri + rj;
-        const bool boundary = static_cast<std::size_t>(j) >= jend;
         if (d2 >= rs * rs) {
           if (touch[k]) {
             touch[k] = 0; fsx[k] = fsy[k] = fsz[k] = 0.0;
@@ -418,60 +601,37 @@ void Engine::force_kernel(const Model& mdl) {
                 OUT[k] = Pairs::Out{};
               } else {
                 const double fc = hk.force(d - rs), inv = 1.0 / d;
-                const double fx = -fc * lx * inv, fy = -fc * ly * inv, fz = -fc * lz * inv;  // on j, towards i
-                A.fx -= fx; A.fy -= fy; A.fz -= fz;
-                if (!boundary) {
-                  FT& B = FTA[j];
-                  B.fx += fx; B.fy += fy; B.fz += fz;
-                } else {
-                  Pairs::Out o;
-                  o.fx = fx; o.fy = fy; o.fz = fz;
-                  OUT[k] = o;
-                }
-                if constexpr (Stress) {
-                  const double fl[3] = {fx, fy, fz}, ll[3] = {lx, ly, lz};
-                  for (int a = 0; a < 3; ++a)
-                    for (int b = 0; b < 3; ++b) acc[24 + 3 * a + b] += fl[a] * ll[b];
-                  acc[33] += 1.0;
-                }
+                const int m = cnt;
+                blk.k[m] = static_cast<std::int32_t>(k); blk.i[m] = static_cast<std::int32_t>(i); blk.j[m] = j;
+                blk.kind[m] = 1;
+                blk.gx[m] = -fc * lx * inv; blk.gy[m] = -fc * ly * inv; blk.gz[m] = -fc * lz * inv;  // on j, towards i
+                // finite placeholders for the block's lanes (their contact result is unused)
+                blk.lx[m] = lx; blk.ly[m] = ly; blk.lz[m] = lz; blk.d2[m] = d2; blk.rs[m] = rs;
+                blk.dvx[m] = blk.dvy[m] = blk.dvz[m] = blk.swx[m] = blk.swy[m] = blk.swz[m] = 0.0;
+                blk.ox[m] = blk.oy[m] = blk.oz[m] = blk.kn[m] = blk.fcap[m] = 0.0;
+                blk.Fx[m] = blk.Fy[m] = blk.Fz[m] = blk.npx[m] = blk.npy[m] = blk.npz[m] = 0.0;
+                if (++cnt == kBlock) flush();
               }
             }
           }
           continue;
         }
-        const double d = std::sqrt(d2), inv = 1.0 / d;
-        const double nx = lx * inv, ny = ly * inv, nz = lz * inv;
         const KVel& Vj = KV[j];
-        double Fx, Fy, Fz;
-        if (!touch[k]) {
-          touch[k] = 1; Fx = Fy = Fz = 0.0;
-        } else {
-          Fx = fsx[k]; Fy = fsy[k]; Fz = fsz[k];
-          // rotate with the normal: F -= F x (n_prev x n)
-          const double ax = npy[k] * nz - npz[k] * ny, ay = npz[k] * nx - npx[k] * nz,
-                       az = npx[k] * ny - npy[k] * nx;
-          double gx = Fy * az - Fz * ay, gy = Fz * ax - Fx * az, gz = Fx * ay - Fy * ax;
-          Fx -= gx; Fy -= gy; Fz -= gz;
-          // twist: F -= F x (0.5 dt n.(w_i + w_j) n)
-          const double ang = 0.5 * dtl * (nx * (Vi.wx + Vj.wx) + ny * (Vi.wy + Vj.wy) + nz * (Vi.wz + Vj.wz));
-          const double tx = ang * nx, ty = ang * ny, tz = ang * nz;
-          gx = Fy * tz - Fz * ty; gy = Fz * tx - Fx * tz; gz = Fx * ty - Fy * tx;
-          Fx -= gx; Fy -= gy; Fz -= gz;
+        const int m = cnt;
+        blk.k[m] = static_cast<std::int32_t>(k); blk.i[m] = static_cast<std::int32_t>(i); blk.j[m] = j;
+        blk.kind[m] = 0;
+        blk.lx[m] = lx; blk.ly[m] = ly; blk.lz[m] = lz; blk.d2[m] = d2; blk.rs[m] = rs;
+        blk.dvx[m] = Vj.vx - Vi.vx; blk.dvy[m] = Vj.vy - Vi.vy; blk.dvz[m] = Vj.vz - Vi.vz;
+        blk.swx[m] = Vi.wx + Vj.wx; blk.swy[m] = Vi.wy + Vj.wy; blk.swz[m] = Vi.wz + Vj.wz;
+        blk.ox[m] = ri * Vi.wx + rj * Vj.wx; blk.oy[m] = ri * Vi.wy + rj * Vj.wy; blk.oz[m] = ri * Vi.wz + rj * Vj.wz;
+        blk.kn[m] = KN[k];
+        if (touch[k]) {
+          blk.Fx[m] = fsx[k]; blk.Fy[m] = fsy[k]; blk.Fz[m] = fsz[k];
+        } else {  // a new contact: no shear history (the rotation of +0 is +0)
+          touch[k] = 1;
+          blk.Fx[m] = blk.Fy[m] = blk.Fz[m] = 0.0;
         }
-        npx[k] = nx; npy[k] = ny; npz[k] = nz;
-        // relative velocity of j's contact point w.r.t. i's: v_j - v_i + L l - (r_i w_i + r_j w_j) x n
-        const double ox = ri * Vi.wx + rj * Vj.wx, oy = ri * Vi.wy + rj * Vj.wy, oz = ri * Vi.wz + rj * Vj.wz;
-        const double Llx = Diag ? Vj.vx - Vi.vx + l00 * lx : Vj.vx - Vi.vx + l00 * lx + l01 * ly + l02 * lz;
-        const double Lly = Diag ? Vj.vy - Vi.vy + l11 * ly : Vj.vy - Vi.vy + l10 * lx + l11 * ly + l12 * lz;
-        const double Llz = Diag ? Vj.vz - Vi.vz + l22 * lz : Vj.vz - Vi.vz + l20 * lx + l21 * ly + l22 * lz;
-        const double vrx = Llx - (oy * nz - oz * ny);
-        const double vry = Lly - (oz * nx - ox * nz);
-        const double vrz = Llz - (ox * ny - oy * nx);
-        const double vn = vrx * nx + vry * ny + vrz * nz;
-        PairKinematics kin{nx, ny, nz, rs - d, vrx - vn * nx, vry - vn * ny, vrz - vn * nz, KN[k]};
-        const double fnm = Model::normal_type::force(kin);
-        tang.update(kin, dtl, fnm, Fx, Fy, Fz);
-        fsx[k] = Fx; fsy[k] = Fy; fsz[k] = Fz;
+        blk.npx[m] = npx[k]; blk.npy[m] = npy[k]; blk.npz[m] = npz[k];
         double fcap = 0.0;  // wet: attractive bridge force, evaluated at contact while overlapping
         if constexpr (Model::capillary_type::active) {
           if (!bridge[k] && mdl.capillary.form_on_contact) {
@@ -479,47 +639,11 @@ void Engine::force_kernel(const Model& mdl) {
           }
           fcap = FC0[k];  // overlap: the bridge at contact (cached at formation)
         }
-        const double fx = (fnm - fcap) * nx + Fx, fy = (fnm - fcap) * ny + Fy, fz = (fnm - fcap) * nz + Fz;
-        const double cx = ny * Fz - nz * Fy, cy = nz * Fx - nx * Fz, cz = nx * Fy - ny * Fx;
-        const double h = 0.5 * (rs - d);
-        const double ai = ri - h;
-        A.fx -= fx; A.fy -= fy; A.fz -= fz;
-        A.tx -= ai * cx; A.ty -= ai * cy; A.tz -= ai * cz;
-        if (!boundary) {
-          FT& B = FTA[j];
-          const double aj = rj - h;
-          B.fx += fx; B.fy += fy; B.fz += fz;
-          B.tx -= aj * cx; B.ty -= aj * cy; B.tz -= aj * cz;
-        }
-        if (boundary || Stress) {
-          Pairs::Out o;
-          o.fx = fx; o.fy = fy; o.fz = fz; o.cx = cx; o.cy = cy; o.cz = cz; o.h = h; o.fn = fnm;
-          OUT[k] = o;
-        }
-        if constexpr (Stress) {
-          const double nl[3] = {fnm * nx, fnm * ny, fnm * nz};
-          const double tl[3] = {Fx, Fy, Fz};
-          const double ll[3] = {lx, ly, lz};
-          for (int a = 0; a < 3; ++a)
-            for (int b = 0; b < 3; ++b) { acc[3 * a + b] += nl[a] * ll[b]; acc[12 + 3 * a + b] += tl[a] * ll[b]; }
-          acc[9] += KN[k] * lx * lx * nx * nx;
-          acc[10] += KN[k] * ly * ly * ny * ny;
-          acc[11] += KN[k] * lz * lz * nz * nz;
-          acc[21] += std::sqrt((fx + fcap * nx) * (fx + fcap * nx) + (fy + fcap * ny) * (fy + fcap * ny) +
-                               (fz + fcap * nz) * (fz + fcap * nz));
-          acc[22] += 1.0;
-          if constexpr (Model::capillary_type::active) {
-            if (bridge[k]) {
-              const double fl[3] = {-fcap * nx, -fcap * ny, -fcap * nz};
-              for (int a = 0; a < 3; ++a)
-                for (int b = 0; b < 3; ++b) acc[24 + 3 * a + b] += fl[a] * ll[b];
-              acc[33] += 1.0;
-            }
-          }
-        }
+        blk.fcap[m] = fcap;
+        if (++cnt == kBlock) flush();
       }
-      FTA[i] = A;
       }
+      flush();
       if constexpr (Stress)
         for (int a = 0; a < 34; ++a) acc_all[ch][a] = acc[a];
     }

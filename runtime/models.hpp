@@ -8,9 +8,18 @@
 //           included), overlap delta = r_i + r_j - |l| > 0 in contact;
 //   f       force exerted ON j BY i (so -f acts on i); its normal part is repulsive, +F_n n;
 //   F_s     the incremental shear force on j, rotated with the contact as the normal turns.
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 namespace munsat::runtime {
+
+// c ? a : b as a bit blend: the compiler keeps both operands evaluated (no branch it could sink
+// them into), so loops over contacts stay branch-free and vectorise
+inline double select(bool c, double a, double b) {
+  const std::uint64_t m = std::uint64_t{0} - static_cast<std::uint64_t>(c);
+  return std::bit_cast<double>((std::bit_cast<std::uint64_t>(a) & m) | (std::bit_cast<std::uint64_t>(b) & ~m));
+}
 
 // Per-pair input the sub-models see (already computed by the engine kernel).
 struct PairKinematics {
@@ -26,7 +35,8 @@ struct LinearNormal {
   static double stiffness(double young, double ri, double rj) {
     return 2.0 * young * ri * rj / (ri + rj);
   }
-  static double force(const PairKinematics& k) { return k.kn * k.delta; }
+  static double force(double kn, double delta) { return kn * delta; }
+  static double force(const PairKinematics& k) { return force(k.kn, k.delta); }
 };
 
 // Incremental linear shear spring k_s = ratio * k_n, Coulomb cap |F_s| <= tan(phi) F_n.
@@ -36,18 +46,27 @@ struct CoulombTangential {
   // Updates F_s in place; returns true if the Coulomb cap was active (sliding).
   bool update(const PairKinematics& k, double dt, double fn, double& fsx, double& fsy,
               double& fsz) const {
-    const double ks = ratio * k.kn;
-    fsx -= ks * k.vtx * dt;
-    fsy -= ks * k.vty * dt;
-    fsz -= ks * k.vtz * dt;
+    return update(k.kn, k.vtx, k.vty, k.vtz, dt, fn, fsx, fsy, fsz);
+  }
+  // the same from scalars (no struct in the engine's SIMD loop over a block of contacts)
+  bool update(double kn, double vtx, double vty, double vtz, double dt, double fn, double& fsx,
+              double& fsy, double& fsz) const {
+    const double ks = ratio * kn;
+    fsx -= ks * vtx * dt;
+    fsy -= ks * vty * dt;
+    fsz -= ks * vtz * dt;
     const double maxfs = fn * tan_phi;
     const double fs2 = fsx * fsx + fsy * fsy + fsz * fsz;
-    if (fs2 > maxfs * maxfs) {
-      const double s = fs2 > 0.0 ? maxfs / std::sqrt(fs2) : 0.0;
-      fsx *= s; fsy *= s; fsz *= s;
-      return true;
-    }
-    return false;
+    // branch-free (the engine's pair kernel runs this over blocks of contacts in SIMD lanes):
+    // sliding implies fs2 > maxfs^2 >= 0, so the scale is maxfs / |F_s|; otherwise it is 1.0,
+    // and x * 1.0 == x bitwise
+    // (the square root and the quotient are evaluated in every case; their value is used only
+    // when sliding, fs2 > 0)
+    const bool slide = fs2 > maxfs * maxfs;
+    const double q = maxfs / std::sqrt(fs2);
+    const double s = select(slide, q, 1.0);
+    fsx *= s; fsy *= s; fsz *= s;
+    return slide;
   }
 };
 

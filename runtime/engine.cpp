@@ -586,36 +586,10 @@ void Engine::force_kernel(const Model& mdl) {
         const double lz = Diag ? h22 * dz : h20 * dx + h21 * dy + h22 * dz;
         const double d2 = lx * lx + ly * ly + lz * lz;
         const double ri = Pi.r, rj = Pj.r, rs = ri + rj;
-        if (d2 >= rs * rs) {
-          if (touch[k]) {
-            touch[k] = 0; fsx[k] = fsy[k] = fsz[k] = 0.0;
-            OUT[k] = Pairs::Out{};
-          }
-          if constexpr (Model::capillary_type::active) {
-            // a bridge at a gap: central attractive force until the gap reaches d_rupt
-            if (bridge[k]) {
-              const double d = std::sqrt(d2);
-              BridgeHot& hk = HOT[k];
-              if (hk.ruptured(d - rs)) {
-                pairs.clear_bridge(k);
-                OUT[k] = Pairs::Out{};
-              } else {
-                const double fc = hk.force(d - rs), inv = 1.0 / d;
-                const int m = cnt;
-                blk.k[m] = static_cast<std::int32_t>(k); blk.i[m] = static_cast<std::int32_t>(i); blk.j[m] = j;
-                blk.kind[m] = 1;
-                blk.gx[m] = -fc * lx * inv; blk.gy[m] = -fc * ly * inv; blk.gz[m] = -fc * lz * inv;  // on j, towards i
-                // finite placeholders for the block's lanes (their contact result is unused)
-                blk.lx[m] = lx; blk.ly[m] = ly; blk.lz[m] = lz; blk.d2[m] = d2; blk.rs[m] = rs;
-                blk.dvx[m] = blk.dvy[m] = blk.dvz[m] = blk.swx[m] = blk.swy[m] = blk.swz[m] = 0.0;
-                blk.ox[m] = blk.oy[m] = blk.oz[m] = blk.kn[m] = blk.fcap[m] = 0.0;
-                blk.Fx[m] = blk.Fy[m] = blk.Fz[m] = blk.npx[m] = blk.npy[m] = blk.npz[m] = 0.0;
-                if (++cnt == kBlock) flush();
-              }
-            }
-          }
-          continue;
-        }
+        // the slot is filled for every pair and kept (cnt advances) only for a contact: no
+        // data-dependent branch on touching / not touching
+        const bool tnow = d2 < rs * rs;
+        const std::uint8_t was = touch[k];
         const KVel& Vj = KV[j];
         const int m = cnt;
         blk.k[m] = static_cast<std::int32_t>(k); blk.i[m] = static_cast<std::int32_t>(i); blk.j[m] = j;
@@ -625,22 +599,41 @@ void Engine::force_kernel(const Model& mdl) {
         blk.swx[m] = Vi.wx + Vj.wx; blk.swy[m] = Vi.wy + Vj.wy; blk.swz[m] = Vi.wz + Vj.wz;
         blk.ox[m] = ri * Vi.wx + rj * Vj.wx; blk.oy[m] = ri * Vi.wy + rj * Vj.wy; blk.oz[m] = ri * Vi.wz + rj * Vj.wz;
         blk.kn[m] = KN[k];
-        if (touch[k]) {
-          blk.Fx[m] = fsx[k]; blk.Fy[m] = fsy[k]; blk.Fz[m] = fsz[k];
-        } else {  // a new contact: no shear history (the rotation of +0 is +0)
-          touch[k] = 1;
-          blk.Fx[m] = blk.Fy[m] = blk.Fz[m] = 0.0;
-        }
+        // shear history; a new contact has none (the rotation of +0 is +0)
+        blk.Fx[m] = select(was, fsx[k], 0.0); blk.Fy[m] = select(was, fsy[k], 0.0); blk.Fz[m] = select(was, fsz[k], 0.0);
         blk.npx[m] = npx[k]; blk.npy[m] = npy[k]; blk.npz[m] = npz[k];
-        double fcap = 0.0;  // wet: attractive bridge force, evaluated at contact while overlapping
-        if constexpr (Model::capillary_type::active) {
-          if (!bridge[k] && mdl.capillary.form_on_contact) {
-            pairs.set_bridge(k, mdl.capillary.lookup->pair(ri, rj), mdl.capillary.lookup->scene().surface_tension);
+        blk.fcap[m] = 0.0;
+        if (was != static_cast<std::uint8_t>(tnow)) {  // contact made or lost (rare)
+          touch[k] = static_cast<std::uint8_t>(tnow);
+          if (!tnow) {
+            fsx[k] = fsy[k] = fsz[k] = 0.0;
+            OUT[k] = Pairs::Out{};
           }
-          fcap = FC0[k];  // overlap: the bridge at contact (cached at formation)
         }
-        blk.fcap[m] = fcap;
-        if (++cnt == kBlock) flush();
+        if constexpr (Model::capillary_type::active) {
+          if (tnow) {
+            if (!bridge[k] && mdl.capillary.form_on_contact) {
+              pairs.set_bridge(k, mdl.capillary.lookup->pair(ri, rj), mdl.capillary.lookup->scene().surface_tension);
+            }
+            blk.fcap[m] = FC0[k];  // overlap: the bridge at contact (cached at formation)
+          } else if (bridge[k]) {
+            // a bridge at a gap: central attractive force until the gap reaches d_rupt
+            const double d = std::sqrt(d2);
+            BridgeHot& hk = HOT[k];
+            if (hk.ruptured(d - rs)) {
+              pairs.clear_bridge(k);
+              OUT[k] = Pairs::Out{};
+            } else {
+              const double fc = hk.force(d - rs), inv = 1.0 / d;
+              blk.kind[m] = 1;
+              blk.gx[m] = -fc * lx * inv; blk.gy[m] = -fc * ly * inv; blk.gz[m] = -fc * lz * inv;  // on j, towards i
+              if (++cnt == kBlock) flush();
+            }
+            continue;
+          }
+        }
+        cnt += static_cast<int>(tnow);
+        if (cnt == kBlock) flush();
       }
       }
       flush();

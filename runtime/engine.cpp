@@ -317,6 +317,9 @@ void Engine::index_pairs() {
     for (std::size_t k = 0; k < total; ++k)
       if (isb[k]) q.bent[fill[q.j[k]]++] = static_cast<std::int32_t>(k);
   }
+  q.bpos.assign(total, -1);
+  for (std::size_t e = 0; e < q.bent.size(); ++e) q.bpos[static_cast<std::size_t>(q.bent[e])] = static_cast<std::int32_t>(e);
+  q.bout.assign(q.bent.size(), Pairs::BOut{});
 }
 
 // ---- touching pairs in blocks (force_kernel) ----------------------------------------------
@@ -450,7 +453,8 @@ void Engine::force_kernel(const Model& mdl) {
   Pairs::Out* __restrict OUT = pairs.out.data();
   const std::int32_t* __restrict PCH = pairs.pchunk.data();
   const std::int32_t* __restrict BOFF = pairs.boff.data();
-  const std::int32_t* __restrict BENT = pairs.bent.data();
+  const std::int32_t* __restrict BPOS = pairs.bpos.data();
+  Pairs::BOut* __restrict BOUT = pairs.bout.data();
   KPos* __restrict KP = kpos_.data();
   KVel* __restrict KV = kvel_.data();
   FT* __restrict FTA = ft_.data();
@@ -504,6 +508,9 @@ void Engine::force_kernel(const Model& mdl) {
                 Pairs::Out o;
                 o.fx = fx; o.fy = fy; o.fz = fz;
                 OUT[k] = o;
+                Pairs::BOut bo;
+                bo.fx = fx; bo.fy = fy; bo.fz = fz;
+                BOUT[BPOS[k]] = bo;
               }
               if constexpr (Stress) {
                 const double fl[3] = {fx, fy, fz}, ll[3] = {lx, ly, lz};
@@ -528,8 +535,11 @@ void Engine::force_kernel(const Model& mdl) {
             const double aj = KP[j].r - h;
             B.fx += fx; B.fy += fy; B.fz += fz;
             B.tx -= aj * cx; B.ty -= aj * cy; B.tz -= aj * cz;
+          } else {
+            const double aj = KP[j].r - h;
+            BOUT[BPOS[k]] = Pairs::BOut{fx, fy, fz, aj * cx, aj * cy, aj * cz};
           }
-          if (boundary || Stress) {
+          if (Stress) {  // (Pairs::out is read only after a pass with the sums: output, VTK)
             Pairs::Out o;
             o.fx = fx; o.fy = fy; o.fz = fz; o.cx = cx; o.cy = cy; o.cz = cz; o.h = h; o.fn = fnm;
             OUT[k] = o;
@@ -608,6 +618,7 @@ void Engine::force_kernel(const Model& mdl) {
           if (!tnow) {
             fsx[k] = fsy[k] = fsz[k] = 0.0;
             OUT[k] = Pairs::Out{};
+            if (BPOS[k] >= 0) BOUT[BPOS[k]] = Pairs::BOut{};
           }
         }
         if constexpr (Model::capillary_type::active) {
@@ -648,12 +659,10 @@ void Engine::force_kernel(const Model& mdl) {
       double u = 0.0;
       for (std::size_t i = a0; i < a1; ++i) {
         FT A = FTA[i];
-        const double ri = KP[i].r;
         for (std::int32_t e = BOFF[i]; e < BOFF[i + 1]; ++e) {
-          const Pairs::Out& o = OUT[BENT[e]];
+          const Pairs::BOut& o = BOUT[e];
           A.fx += o.fx; A.fy += o.fy; A.fz += o.fz;
-          const double arm = ri - o.h;
-          A.tx -= arm * o.cx; A.ty -= arm * o.cy; A.tz -= arm * o.cz;
+          A.tx -= o.tx; A.ty -= o.ty; A.tz -= o.tz;
         }
         p.f[0][i] = A.fx; p.f[1][i] = A.fy; p.f[2][i] = A.fz;
         p.t[0][i] = A.tx; p.t[1][i] = A.ty; p.t[2][i] = A.tz;

@@ -77,6 +77,7 @@ struct Pairs {
     bridge[k] = 1;
   }
   void clear_bridge(std::size_t k) {
+    if (k < bpos.size() && bpos[k] >= 0) bout[static_cast<std::size_t>(bpos[k])] = BOut{};
     pb[k] = munsat::PairBridge{};
     fcap0[k] = 0.0;
     hot[k] = BridgeHot{};
@@ -98,6 +99,12 @@ struct Pairs {
   // force-pass layout (see Engine::force_kernel): pair offset of each fixed particle chunk, and
   // per particle the "boundary" pairs where it is j and i lies in an earlier chunk
   std::vector<std::int32_t> pchunk, boff, bent;
+  // the boundary pairs' contributions to their j, stored at their CSR position (bpos[k], -1 when
+  // pair k is not a boundary pair) so the gather reads them in sequence: force and the torque
+  // product (r_j - h) (n x F_s); zero while the pair exerts no force (built by index_pairs)
+  struct BOut { double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0; };
+  std::vector<std::int32_t> bpos;
+  std::vector<BOut> bout;
   // force-pass hot index (built by index_pairs, not checkpointed): first pair of each particle
   // as i (pairs are sorted by i), and j with its integer image shift packed in 8 bytes
   struct JS { std::int32_t j; std::int8_t sx, sy, sz, pad; };

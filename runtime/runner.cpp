@@ -102,7 +102,7 @@ void Runner::init_wet() {
   std::vector<std::size_t> wet_stages;
   for (std::size_t k = 0; k < sc.stages.size(); ++k)
     if (sc.stages[k].type == "wet") wet_stages.push_back(k);
-  auto key = [](std::size_t k) { return "stage." + std::to_string(k) + ".u_c"; };
+  auto key = [this](std::size_t k) { return sc.stages[k].key + ".u_c"; };
   const std::size_t k0 = wet_stages.front();
   wet_ = std::make_unique<WetCoupling>(sc.table, sc.surface_tension, sc.contact_angle, rmin, rmax, sc.stages[k0].u_c,
                                        key(k0));
@@ -172,7 +172,7 @@ void Runner::generate(const StageSpec& s) {
       }
     }
     if (!placed)
-      throw InputError("stage." + std::to_string(st.index) + ".porosity", fmt::format("{}", s.porosity),
+      throw InputError(s.key + ".porosity", fmt::format("{}", s.porosity),
                        fmt::format("too dense to insert {} random spheres without overlap; use a larger porosity "
                                    "(random insertion works up to a solid fraction of about 0.3)", n));
   }
@@ -194,7 +194,7 @@ void Runner::start_stage() {
   if (s.type == "generate") {
     generate(s);
     if (!opt.quiet)
-      fmt::print("stage {} generate: {} spheres, cell {:.4g} m, porosity {:.4f}, dt {:.4g} s\n", st.index,
+      fmt::print("stage {} generate: {} spheres, cell {:.4g} m, porosity {:.4f}, dt {:.4g} s\n", s.file_index,
                  eng.p.size(), eng.H(0, 0), eng.porosity(), eng.dt);
     return;
   }
@@ -219,21 +219,22 @@ void Runner::start_stage() {
   if (s.type == "wet") {
     // impose u_c: bridges form at every contact in the next force pass (and at a distance with
     // form_distant); then the servo holds the TOTAL stress Sigma = sigma_cont + sigma_cap at p
-    wet_->set_capillary_pressure(eng, s.u_c, "stage." + std::to_string(st.index) + ".u_c");
+    wet_->set_capillary_pressure(eng, s.u_c, s.key + ".u_c");
     std::int64_t formed = 0;
     if (s.form_distant) formed = wet_->form_distant(eng);
     st.target_p = s.p_given ? s.p : (st.last_p_target > 0.0 ? st.last_p_target : s.p);
     st.last_p_target = st.target_p;
     if (!opt.quiet)
       fmt::print("stage {} wet: u_c = {:.6g} Pa, largest rupture distance {:.4g} m{}, total-stress target p = {:.6g} Pa\n",
-                 st.index, s.u_c, wet_->max_rupture_gap_m(),
+                 s.file_index, s.u_c, wet_->max_rupture_gap_m(),
                  s.form_distant ? fmt::format(", {} bridges formed at a distance", formed) : std::string(), st.target_p);
   }
+  eng.par.damping = std::isfinite(s.damping) ? s.damping : sc.damping;
   if (!is_servo(s)) eng.L.setZero();
   eng.update_dt();
   stage_wall0_ = wall_now();
   stage_step0_ = eng.step;
-  if (!opt.quiet) fmt::print("stage {} {}: start at step {}, dt {:.4g} s\n", st.index, s.type, eng.step, eng.dt);
+  if (!opt.quiet) fmt::print("stage {} {}: start at step {}, dt {:.4g} s\n", s.file_index, s.type, eng.step, eng.dt);
 }
 
 static double eps_norm_of(const Vec3& e) {
@@ -243,7 +244,7 @@ static double eps_norm_of(const Vec3& e) {
 
 bool Runner::stage_done(const StageSpec& s) {
   if (st.stage_step >= s.max_steps) {
-    if (!opt.quiet) fmt::print("stage {} {}: max_steps = {} reached\n", st.index, s.type, s.max_steps);
+    if (!opt.quiet) fmt::print("stage {} {}: max_steps = {} reached\n", s.file_index, s.type, s.max_steps);
     return true;
   }
   if (s.type == "compact" || s.type == "stabilize" || s.type == "wet") {
@@ -293,7 +294,7 @@ Measure Runner::measure() {
   Measure m;
   m.step = eng.step;
   m.time = eng.time;
-  m.stage = st.index;
+  m.stage = st.index < static_cast<int>(sc.stages.size()) ? sc.stages[st.index].file_index : st.index;
   m.stage_type = st.index < static_cast<int>(sc.stages.size()) ? sc.stages[st.index].type : "end";
   m.eps = st.eps;
   m.eps_norm = eps_norm_of(st.eps);
@@ -422,7 +423,7 @@ void Runner::progress(const StageSpec& s, bool force) {
     if (sps > 0 && per_step > 0) eta = fmt::format("{:.0f} s", (tgt - cur) / per_step / sps);
     what = fmt::format("strain {:.3e}/{:.3e}  p {:.3f} kPa  q {:.3f} kPa", cur, tgt, p / 1e3, q / 1e3);
   }
-  fmt::print("[{} {}] step {}  {}  {:.0f} steps/s  ETA {}\n", st.index, s.type, eng.step, what, sps, eta);
+  fmt::print("[{} {}] step {}  {}  {:.0f} steps/s  ETA {}\n", s.file_index, s.type, eng.step, what, sps, eta);
   std::fflush(stdout);
 }
 
@@ -552,11 +553,15 @@ std::unique_ptr<Runner> Runner::from_checkpoint(const std::string& path, const s
       const StageSpec& ss = r->sc.stages[static_cast<std::size_t>(k)];
       if (ss.type != "wet" || (k == s.index && !s.started && !s.finished_all)) continue;
       const bool nb = r->eng.need_build;  // same list state as the uninterrupted run
-      r->wet_->set_capillary_pressure(r->eng, ss.u_c, "stage." + std::to_string(k) + ".u_c");
+      r->wet_->set_capillary_pressure(r->eng, ss.u_c, ss.key + ".u_c");
       r->wet_->restore_bridges(r->eng);
       r->eng.need_build = nb;
       break;
     }
+  }
+  if (r->st.started && r->st.index < static_cast<std::int32_t>(r->sc.stages.size())) {
+    const double d = r->sc.stages[static_cast<std::size_t>(r->st.index)].damping;  // the running stage's damping
+    if (std::isfinite(d)) r->eng.par.damping = d;
   }
   r->csv_header_needed_ = false;
   r->resumed_ = true;
@@ -711,7 +716,7 @@ int Runner::run() {
         fmt::print("stage {} {}: done at step {} (t = {:.4g} s): p {:.3f} kPa, q {:.3f} kPa, porosity {:.4f}, "
                    "coordination {:.3f} (mechanical {:.3f}), unbalanced {:.3g}; wall {:.3f} s, {:.1f} steps/s, "
                    "{} contacts; steady wall {:.4f} s for the last {} steps\n",
-                   st.index, s->type, eng.step, eng.time, m.p / 1e3, m.q / 1e3, m.porosity, m.z, m.z_mech, m.unbalanced,
+                   s->file_index, s->type, eng.step, eng.time, m.p / 1e3, m.q / 1e3, m.porosity, m.z, m.z_mech, m.unbalanced,
                    sw, sw > 0 ? ssteps / sw : 0.0, m.n_contacts, steady, st.stage_step > 20 ? st.stage_step - 20 : 0);
       }
       ++st.index;

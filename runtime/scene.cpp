@@ -320,12 +320,19 @@ Scene parse_scene(const std::string& text, const std::string& source,
       if (!t) throw InputError(pre, node_str(*a->get(k)), "expected a table [[stage]]");
       Reader r(t, pre);
       StageSpec st;
+      st.key = pre;
+      st.file_index = static_cast<int>(k);
+      const bool skip = r.boolean("skip", false);
       st.type = r.str("type", "");
       if (st.type.empty()) throw InputError(pre + ".type", "(missing)", "one of " + kStageTypes);
       st.max_steps = st.type == "wet"
                          ? r.integer("max_steps", st.max_steps, 0, INT64_MAX, "an integer >= 0 (0: impose u_c only)")
                          : r.integer("max_steps", st.max_steps, 1, INT64_MAX, "an integer >= 1");
-      std::string allowed = "type, max_steps";
+      std::string allowed = "type, skip, max_steps";
+      if (st.type != "generate") {
+        if (r.get("damping")) st.damping = r.num("damping", 0.0, 0, 1, true, false, "[0, 1) (Cundall damping of this stage)");
+        allowed += ", damping";
+      }
       auto servo = [&]() {
         st.p_given = r.get("p") != nullptr;
         st.p = r.num("p", st.p, 0, 1e300, false, true, "> 0 (Pa)");
@@ -367,21 +374,21 @@ Scene parse_scene(const std::string& text, const std::string& source,
         throw InputError(pre + ".type", "\"" + st.type + "\"", "one of " + kStageTypes);
       }
       r.finish(allowed);
-      sc.stages.push_back(st);
+      if (!skip) sc.stages.push_back(st);
     }
   }
-  if (sc.stages.empty()) throw InputError("stage", "(none)", "at least one [[stage]]");
+  if (sc.stages.empty()) throw InputError("stage", "(none)", "at least one [[stage]] that is not skipped");
   if (sc.wet() && sc.table.empty())
     throw InputError("material.table", "(missing)", "a capillary table file (munsat-tablegen generate) for the wet stages");
   for (std::size_t k = 1; k < sc.stages.size(); ++k)
     if (sc.stages[k].type == "generate")
-      throw InputError("stage." + std::to_string(k) + ".type", "\"generate\"", "generate must be the first stage");
+      throw InputError(sc.stages[k].key + ".type", "\"generate\"", "generate must be the first (not skipped) stage");
   const bool gen = sc.stages[0].type == "generate";
   if (!gen && sc.positions.empty())
-    throw InputError("stage.0.type", "\"" + sc.stages[0].type + "\"",
+    throw InputError(sc.stages[0].key + ".type", "\"" + sc.stages[0].type + "\"",
                      "the first stage must be generate unless particles.positions lists the particles");
   if (!sc.positions.empty()) {
-    if (gen) throw InputError("stage.0.type", "\"generate\"", "not allowed with particles.positions");
+    if (gen) throw InputError(sc.stages[0].key + ".type", "\"generate\"", "not allowed with particles.positions");
     if (sc.cell_size[0] <= 0.0) throw InputError("cell.size", "(missing)", "required with particles.positions: [Lx, Ly, Lz] > 0 (m)");
     if (!sc.allow_overlap) {
       // brute-force overlap check with minimum image (orthogonal initial cell)

@@ -11,8 +11,11 @@
 namespace munsat::runtime {
 
 struct StageSpec {
-  std::string type;  // generate | compact | stabilize | strain_path | triaxial
+  std::string type;  // generate | compact | stabilize | wet | strain_path | triaxial
+  std::string key;     // "stage.N", N = file_index
+  int file_index = 0;  // index in the scene file's [[stage]] array (skipped stages keep their numbers)
   std::int64_t max_steps = 10'000'000;
+  double damping = std::numeric_limits<double>::quiet_NaN();  // Cundall damping of this stage; NaN: integrator.damping
   // generate
   double porosity = 0.75;
   std::int64_t seed = 1;

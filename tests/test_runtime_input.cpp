@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -64,6 +65,15 @@ TEST(RuntimeInput, ValidSceneParsesAndOverridesApply) {
   EXPECT_EQ(sc.out_dir, "out_x");
   Scene d = parse_scene(default_scene_text(), "default", {});
   EXPECT_EQ(d.stages.back().type, "strain_path");
+  // skip drops a stage but the others keep their file numbers (for keys in messages and the CSV);
+  // a stage's own damping overrides integrator.damping
+  Scene k = parse_scene(kBase, "skip", {"stage.1.skip=true", "stage.2.damping=0.7"});
+  ASSERT_EQ(k.stages.size(), 2u);
+  EXPECT_EQ(k.stages[1].type, "strain_path");
+  EXPECT_EQ(k.stages[1].key, "stage.2");
+  EXPECT_EQ(k.stages[1].file_index, 2);
+  EXPECT_DOUBLE_EQ(k.stages[1].damping, 0.7);
+  EXPECT_TRUE(std::isnan(k.stages[0].damping));
 }
 
 TEST(RuntimeInput, MalformedScenesNameTheKeyAndExitWith2) {
@@ -95,6 +105,11 @@ type = "stabilize"
       {"set_R_negative", kBase, "stage.2.R", {"stage.2.R=-1"}},
       {"not_toml", "[material\nyoung = 1", "scene", {}},
       {"no_generate", replace(kBase, "type = \"generate\"", "type = \"stabilize\""), "stage.0.type", {}},
+      {"stage_damping", replace(kBase, "p = 20e3", "p = 20e3\ndamping = 1.0"), "stage.1.damping", {}},
+      {"generate_damping", replace(kBase, "type = \"generate\"", "type = \"generate\"\ndamping = 0.5"),
+       "stage.0.damping", {}},
+      {"skip_not_bool", kBase, "stage.2.skip", {"stage.2.skip=1"}},
+      {"skip_generate", kBase, "stage.1.type", {"stage.0.skip=true"}},
       {"porosity", replace(kBase, "type = \"generate\"", "type = \"generate\"\nporosity = 1.5"), "stage.0.porosity", {}},
   };
   for (const auto& c : cases) {

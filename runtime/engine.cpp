@@ -81,7 +81,25 @@ bool Engine::list_invalid() const {
   return 2.0 * max_disp + E.norm() * cut > skin_cache_;
 }
 
+void Engine::materialize_forces() {
+  if (ft_state_ != 1) return;
+  const std::size_t n = p.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    FT A = ft_[i];
+    for (std::int32_t e = pairs.boff[i]; e < pairs.boff[i + 1]; ++e) {
+      const Pairs::BOut& o = pairs.bout[static_cast<std::size_t>(e)];
+      A.fx += o.fx; A.fy += o.fy; A.fz += o.fz;
+      A.tx -= o.tx; A.ty -= o.ty; A.tz -= o.tz;
+    }
+    p.f[0][i] = A.fx; p.f[1][i] = A.fy; p.f[2][i] = A.fz;
+    p.t[0][i] = A.tx; p.t[1][i] = A.ty; p.t[2][i] = A.tz;
+  }
+  ft_state_ = 0;
+}
+
 void Engine::build_list() {
+  materialize_forces();
+  ft_state_ = 0;
   const std::size_t n = p.size();
   rmax_cache_ = r_max();
   skin_cache_ = skin();
@@ -653,6 +671,8 @@ void Engine::force_kernel(const Model& mdl) {
     }
     // boundary contributions in CSR order, then the SoA force / torque arrays (nowait: the end
     // of the parallel region is the barrier)
+    // (without sums integrate() does this while it reads the forces: ft_state_ 1)
+    if (Stress) {
 #pragma omp for schedule(static) nowait
     for (int ch = 0; ch < kPartChunks; ++ch) {
       const std::size_t a0 = n * ch / kPartChunks, a1 = n * (ch + 1) / kPartChunks;
@@ -664,13 +684,16 @@ void Engine::force_kernel(const Model& mdl) {
           A.fx += o.fx; A.fy += o.fy; A.fz += o.fz;
           A.tx -= o.tx; A.ty -= o.ty; A.tz -= o.tz;
         }
+        FTA[i] = A;
         p.f[0][i] = A.fx; p.f[1][i] = A.fy; p.f[2][i] = A.fz;
         p.t[0][i] = A.tx; p.t[1][i] = A.ty; p.t[2][i] = A.tz;
         if (want) u += std::sqrt(A.fx * A.fx + A.fy * A.fy + A.fz * A.fz);
       }
       unb[ch] = u;
     }
+    }
   }
+  ft_state_ = Stress ? 2 : 1;
   if constexpr (Stress) {
     Sums s;
     const double iv = 1.0 / volume();
@@ -753,19 +776,38 @@ void Engine::integrate() {
   kvel_.resize(n);
   KPos* __restrict KP = kpos_.data();
   KVel* __restrict KV = kvel_.data();
+  // the forces: from the force pass's per-sphere records (adding the boundary pairs, in their CSR
+  // order, when the pass left that to us), or from p.f / p.t
+  const int fst = ft_.size() == n ? ft_state_ : 0;
+  const FT* __restrict FTA = ft_.data();
+  const std::int32_t* __restrict BOFF = pairs.boff.data();
+  const Pairs::BOut* __restrict BOUT = pairs.bout.data();
   double maxd2 = 0.0;
 #pragma omp parallel for schedule(static) reduction(max : maxd2) if (n > 1000)
   for (std::size_t i = 0; i < n; ++i) {
-    double vv[3], ww[3];
+    double vv[3], ww[3], ff[3], tt[3];
+    if (fst == 0) {
+      for (int d = 0; d < 3; ++d) { ff[d] = F[d][i]; tt[d] = T[d][i]; }
+    } else {
+      FT A = FTA[i];
+      if (fst == 1)
+        for (std::int32_t e = BOFF[i]; e < BOFF[i + 1]; ++e) {
+          const Pairs::BOut& o = BOUT[e];
+          A.fx += o.fx; A.fy += o.fy; A.fz += o.fz;
+          A.tx -= o.tx; A.ty -= o.ty; A.tz -= o.tz;
+        }
+      ff[0] = A.fx; ff[1] = A.fy; ff[2] = A.fz;
+      tt[0] = A.tx; tt[1] = A.ty; tt[2] = A.tz;
+    }
     const double im = IM[i], ii = II[i];
     for (int d = 0; d < 3; ++d) {
-      const double f = F[d][i];
+      const double f = ff[d];
       double a = f * im;
       const double v = V[d][i];
       a *= 1.0 - damp * sgn(f * (v + hdt * a));
       vv[d] = v + dtl * a;
       V[d][i] = vv[d];
-      const double t = T[d][i];
+      const double t = tt[d];
       double al = t * ii;
       const double w = W[d][i];
       al *= 1.0 - damp * sgn(t * (w + hdt * al));

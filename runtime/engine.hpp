@@ -209,6 +209,12 @@ class Engine {
   std::vector<KPos> kpos_;
   std::vector<KVel> kvel_;
   bool kin_valid_ = false;
+  // where the last force pass left the per-sphere totals: 0 in p.f / p.t (and, 2, also in ft_),
+  // 1 only in ft_ without the boundary pairs (a pass without sums: integrate() adds them while
+  // it reads the forces, so p.f / p.t are not written); materialize_forces() makes p.f / p.t
+  // current (before a list build permutes the spheres)
+  int ft_state_ = 0;
+  void materialize_forces();
 };
 
 // Fixed chunk counts: independent of the thread count (list build; force pass and reductions).

@@ -1,0 +1,115 @@
+// The paper reproduction (issue 6) end to end at smoke size: scripts/paper.py --smoke runs the 16
+// strain paths and 2 triaxial tests on 300-sphere dense and loose packings, dry and wet, and
+// scripts/plot_paper.py writes Table 1, the summary and Figs. 2-6. Asserted: the run completes,
+// the Table 1 quantities lie within loose physical bounds (small samples: not the paper's values,
+// which the full set is compared with in examples/paper/results/table1.md), the dry and wet twins
+// share their packing exactly, Eq. 4 matches Eq. 5 and Bishop's estimate is below Eq. 4's.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "cli_runner.hpp"
+#include "wet_test_support.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+
+struct SmokeSet {
+  fs::path out;
+  int exit_status = -1;
+  std::string log;
+  nlohmann::json summary;
+};
+
+SmokeSet run_smoke_set() {
+  SmokeSet r;
+  {
+    r.out = fs::temp_directory_path() / ("munsat_test_paper_" + std::to_string(getpid()));
+    fs::remove_all(r.out);
+    const std::string args = std::string(MUNSAT_SOURCE_DIR) + "/scripts/paper.py --smoke --jobs 2 --build " +
+                             MUNSAT_BINARY_DIR + " --out " + r.out.string() + " --table " + wet_test::table_path();
+    const auto res = munsat::testing::run_cli("/usr/bin/python3", args);
+    r.exit_status = res.exit_status;
+    r.log = res.out + res.err;
+    std::ifstream f(r.out / "results" / "summary.json");
+    if (f) r.summary = nlohmann::json::parse(f);
+  }
+  return r;
+}
+
+// One test (one process: gtest_discover_tests runs every TEST in its own) for the whole set.
+TEST(PaperSmoke, SmokeSetRunsAndTable1LiesWithinPhysicalBounds) {
+  const SmokeSet s = run_smoke_set();
+  ASSERT_EQ(s.exit_status, 0) << s.log;
+  ASSERT_FALSE(s.summary.is_null()) << s.log;
+  EXPECT_EQ(s.summary["set"]["runs"].get<int>(), 18);  // 2 packings x 2 states x 4 paths + 2 triaxials
+  for (const char* f : {"table1.md", "fig2_dense_R0_R1.png", "fig3_dense_R5_R02.png", "fig4_loose_R0_R1.png",
+                        "fig5_loose_R5_R02.png", "fig6_capillary_stress.png"}) {
+    const fs::path p = s.out / "results" / f;
+    ASSERT_TRUE(fs::exists(p)) << p;
+    EXPECT_GT(fs::file_size(p), 1000u) << p;
+  }
+
+  const auto& ours = s.summary["table1"]["ours"];
+  for (const char* k : {"dense_dry", "dense_wet", "loose_dry", "loose_wet"}) {
+    ASSERT_TRUE(ours.contains(k)) << k;
+    const auto& o = ours[k];
+    EXPECT_GT(o["porosity"].get<double>(), 0.33) << k;  // random packings of near-equal spheres
+    EXPECT_LT(o["porosity"].get<double>(), 0.47) << k;
+    EXPECT_GT(o["coordination"].get<double>(), 4.0) << k;  // frictional isostatic limit .. soft dense
+    EXPECT_LT(o["coordination"].get<double>(), 7.5) << k;
+    // the twins share one packing: every strain path of a sample starts from the same state, bitwise
+    EXPECT_GE(o["runs_sharing_this_sample"].get<int>(), 4) << k;
+    EXPECT_EQ(o["twin_spread"].get<double>(), 0.0) << k;
+  }
+  // imposed stresses (servo tolerance 0.2 % in the paper scenes)
+  EXPECT_NEAR(ours["dense_dry"]["p_kPa"].get<double>(), 20.6, 0.01 * 20.6);
+  EXPECT_NEAR(ours["loose_dry"]["p_kPa"].get<double>(), 17.3, 0.01 * 17.3);
+  EXPECT_NEAR(ours["dense_wet"]["p_kPa"].get<double>(), 10.0, 0.1);
+  EXPECT_NEAR(ours["loose_wet"]["p_kPa"].get<double>(), 10.0, 0.1);
+  // dense is denser and better connected than loose
+  EXPECT_LT(ours["dense_dry"]["porosity"].get<double>() + 0.02, ours["loose_dry"]["porosity"].get<double>());
+  EXPECT_GT(ours["dense_dry"]["coordination"].get<double>(), ours["loose_dry"]["coordination"].get<double>() + 0.5);
+  // S_r in the pendular range; more bridges per void volume in the dense packing
+  for (const char* k : {"dense_wet", "loose_wet"}) {
+    EXPECT_GT(ours[k]["S_r_pct"].get<double>(), 0.2) << k;
+    EXPECT_LT(ours[k]["S_r_pct"].get<double>(), 1.5) << k;
+  }
+  EXPECT_GT(ours["dense_wet"]["S_r_pct"].get<double>(), ours["loose_wet"]["S_r_pct"].get<double>());
+
+  // capillary stress: Eq. 4 = Eq. 5, Bishop below
+  const auto& cap = s.summary["capillary"];
+  ASSERT_EQ(cap.size(), 8u);
+  for (const auto& [k, c] : cap.items()) {
+    EXPECT_LT(c["worst_rel_eq4_eq5"].get<double>(), 1e-3) << k;  // the small test table's V* bound
+    EXPECT_LT(c["p_cap_eq4_start_kPa"].get<double>(), 0.0) << k;  // tensile (compression positive)
+    const double b = c["bishop_over_eq4_start"].get<double>();
+    EXPECT_GT(b, 0.0) << k;  // same sign ...
+    EXPECT_LT(b, 1.0) << k;  // ... and smaller: Bishop underestimates p_cap in the pendular regime
+  }
+  for (const char* p : {"dense", "loose"}) {
+    ASSERT_TRUE(s.summary["mohr_coulomb"].contains(p)) << p;
+    const double phi = s.summary["mohr_coulomb"][p]["phi_deg"].get<double>();
+    EXPECT_GT(phi, 0.0) << p;
+    EXPECT_LT(phi, 45.0) << p;
+  }
+  if (!::testing::Test::HasFailure()) fs::remove_all(s.out);
+}
+
+TEST(PaperSmoke, BadArgumentsAreRejected) {
+  const auto r = munsat::testing::run_cli("/usr/bin/python3", std::string(MUNSAT_SOURCE_DIR) +
+                                                                   "/scripts/paper.py --smoke --jobs 0 --build " +
+                                                                   MUNSAT_BINARY_DIR);
+  EXPECT_NE(r.exit_status, 0);
+  EXPECT_NE(r.err.find("--jobs"), std::string::npos) << r.err;
+  const auto r2 = munsat::testing::run_cli("/usr/bin/python3", std::string(MUNSAT_SOURCE_DIR) +
+                                                                    "/scripts/paper.py --smoke --build /nonexistent");
+  EXPECT_NE(r2.exit_status, 0);
+  EXPECT_NE(r2.err.find("/nonexistent"), std::string::npos) << r2.err;
+}
+
+}  // namespace

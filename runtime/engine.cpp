@@ -596,11 +596,13 @@ void Engine::force_kernel(const Model& mdl) {
           // bridges at a gap (bridged, not touching in the last step): prefetch the hot state 16
           // pairs ahead and, 8 pairs ahead, the curve segment it used in the last step
           const std::size_t kend = static_cast<std::size_t>(PCH[ch + 1]), kp = k + 16, kq = k + 8;
-          if (kp < kend && bridge[kp] && !touch[kp]) {
+          // (one rarely taken branch each: bit operations, not && on the unpredictable flags)
+          if ((kp < kend) & (bridge[kp < kend ? kp : k] > touch[kp < kend ? kp : k])) {
             __builtin_prefetch(&HOT[kp]);
             __builtin_prefetch(reinterpret_cast<const char*>(&HOT[kp]) + 64);
           }
-          if (kq < kend && bridge[kq] && !touch[kq]) __builtin_prefetch(HOT[kq].seg + HOT[kq].hint);
+          if ((kq < kend) & (bridge[kq < kend ? kq : k] > touch[kq < kend ? kq : k]))
+            __builtin_prefetch(HOT[kq].seg + HOT[kq].hint);
         }
         const Pairs::JS jk = JSA[k];
         const int j = jk.j;
@@ -640,12 +642,13 @@ void Engine::force_kernel(const Model& mdl) {
           }
         }
         if constexpr (Model::capillary_type::active) {
-          if (tnow) {
-            if (!bridge[k] && mdl.capillary.form_on_contact) {
-              pairs.set_bridge(k, mdl.capillary.lookup->pair(ri, rj), mdl.capillary.lookup->scene().surface_tension);
-            }
-            blk.fcap[m] = FC0[k];  // overlap: the bridge at contact (cached at formation)
-          } else if (bridge[k]) {
+          // (the flags combined with bit operations: each branch below is rarely taken)
+          const bool br = bridge[k] != 0;
+          if (tnow & !br & mdl.capillary.form_on_contact) {
+            pairs.set_bridge(k, mdl.capillary.lookup->pair(ri, rj), mdl.capillary.lookup->scene().surface_tension);
+          }
+          blk.fcap[m] = FC0[k];  // overlap: the bridge at contact (cached at formation); unused if not touching
+          if (!tnow & br) {
             // a bridge at a gap: central attractive force until the gap reaches d_rupt
             const double d = std::sqrt(d2);
             BridgeHot& hk = HOT[k];

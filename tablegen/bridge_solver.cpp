@@ -92,20 +92,35 @@ BridgeSolver::BridgeSolver(BridgeSolver&&) noexcept = default;
 BridgeSolver& BridgeSolver::operator=(BridgeSolver&&) noexcept = default;
 
 double BridgeSolver::delta2_from_force(double force) const {
-  // sin d2 sin(d2 + theta) + u*/2 sin^2 d2 = F*, increasing on [0, 90 deg - theta/2].
+  // sin d2 sin(d2 + theta) + u*/2 sin^2 d2 = F*, increasing on [0, 90 deg - theta/2]. With
+  // a = cos theta + u*/2 the left side is (a - a cos 2d2 + sin theta sin 2d2)/2 = (a - R cos(2 d2 + phi))/2,
+  // R = hypot(a, sin theta), phi = atan2(sin theta, a) in [0, theta]: closed form
+  // d2 = (acos((a - 2F*)/R) - phi)/2, 2 d2 + phi in [0, 180 deg] on the monotone range. acos loses
+  // digits near +-1 (small d2, or d2 near the top), so two Newton steps polish it to machine precision.
   const double theta = p_.theta_deg * kDegree;
   const double d2_top = 0.5 * pi - 0.5 * theta;
   auto residual = [&](double d2) { return force_on_sphere(1.0, d2, theta, p_.ustar) - force; };
+  if (force <= 0.0) return 0.0;
   const double f_top = residual(d2_top);
   if (f_top <= 0.0) return d2_top;  // only r = 1 at its largest delta1
-  if (force <= 0.0) return 0.0;
-  double d2 = roots::brent(residual, 0.0, d2_top, -force, f_top, 0.0);
-  // One Newton polish: d/d d2 of the left side is sin(2 d2 + theta) + u*/2 sin(2 d2) > 0 here.
-  const double slope = std::sin(2.0 * d2 + theta) + 0.5 * p_.ustar * std::sin(2.0 * d2);
-  if (slope > 0.0) {
-    const double polished = d2 - residual(d2) / slope;
-    if (polished > 0.0 && polished <= d2_top && std::fabs(residual(polished)) <= std::fabs(residual(d2)))
-      d2 = polished;
+  const double a = std::cos(theta) + 0.5 * p_.ustar, st = std::sin(theta);
+  const double radius = std::hypot(a, st);
+  const double arg = std::clamp((a - 2.0 * force) / radius, -1.0, 1.0);
+  double d2 = std::clamp(0.5 * (std::acos(arg) - std::atan2(st, a)), 0.0, d2_top);
+  double f = residual(d2);
+  for (int it = 0; it < 2 && f != 0.0; ++it) {
+    // d/d d2 of the left side: sin(2 d2 + theta) + u*/2 sin(2 d2) > 0 inside the range.
+    const double slope = std::sin(2.0 * d2 + theta) + 0.5 * p_.ustar * std::sin(2.0 * d2);
+    if (!(slope > 0.0)) break;
+    const double next = d2 - f / slope;
+    if (!(next > 0.0 && next <= d2_top)) break;
+    const double f_next = residual(next);
+    if (!(std::fabs(f_next) < std::fabs(f))) break;
+    d2 = next;
+    f = f_next;
+  }
+  if (std::fabs(f) > 1e-12 * force) {  // not expected; the bracketed root as a safety net
+    d2 = roots::brent(residual, 0.0, d2_top, -force, f_top, 0.0);
   }
   return d2;
 }
@@ -136,20 +151,20 @@ BridgeSolution BridgeSolver::solve(double delta1_rad) const {
 
   // Absolute tolerances from the magnitudes of each integral (mean of the end integrands times the
   // psi interval): all integrands are positive, so relative control takes over as they grow.
+  // (The end integrands are also the end-point terms of the derivatives along the family below.)
   MeridianTolerances tol;
   tol.rel_tol = acc_.rel_tol;
-  tol.rho_scale = neck;
+  double s0[2], s1[2], q0[6], q1[6];
+  MeridianIntegrator::state_rates(psi0, rho0, u, s0);
+  MeridianIntegrator::state_rates(psi1, rho1, u, s1);
+  MeridianIntegrator::quadrature_rates(psi0, rho0, u, q0);
+  MeridianIntegrator::quadrature_rates(psi1, rho1, u, q1);
   {
-    double s0[2], s1[2], q0[6], q1[6];
-    MeridianIntegrator::state_rates(psi0, rho0, u, s0);
-    MeridianIntegrator::state_rates(psi1, rho1, u, s1);
-    MeridianIntegrator::quadrature_rates(psi0, rho0, u, q0);
-    MeridianIntegrator::quadrature_rates(psi1, rho1, u, q1);
     const double span = 0.5 * (psi1 - psi0);
     tol.integral_scale[0] = std::max((s0[0] + s1[0]) * span, 1e-300);
     for (int k = 0; k < 6; ++k) tol.integral_scale[k + 1] = std::max((q0[k] + q1[k]) * span, 1e-300);
   }
-  const MeridianIntegrals m = work_->integrator.integrate(psi0, psi1, rho0, u, tol);
+  const MeridianIntegrals m = work_->integrator.integrate(psi0, psi1, force, u, tol);
   ++solve_count_;
 
   BridgeSolution out;
@@ -208,11 +223,6 @@ BridgeSolution BridgeSolver::solve(double delta1_rad) const {
   const double dforce = std::sin(2.0 * d1 + theta) * radius1 + 0.5 * u * std::sin(2.0 * d1) * radius1 * radius1;
   const double slope2 = std::sin(2.0 * d2 + theta) + 0.5 * u * std::sin(2.0 * d2);
   const double dd2 = slope2 > 0.0 ? dforce / slope2 : 0.0;
-  double s0[2], s1[2], q0[6], q1[6];
-  MeridianIntegrator::state_rates(psi0, rho0, u, s0);
-  MeridianIntegrator::state_rates(psi1, rho1, u, s1);
-  MeridianIntegrator::quadrature_rates(psi0, rho0, u, q0);
-  MeridianIntegrator::quadrature_rates(psi1, rho1, u, q1);
   // d psi0/d delta1 = 1, d psi1/d delta1 = -d delta2/d delta1; d cap(R, d)/dd = pi R^3 sin^3 d.
   const double dlength = -s1[0] * dd2 - s0[0] + dforce * m.dlength_dforce;
   const double dvolume_integral = -q1[0] * dd2 - q0[0] + dforce * m.dvolume_dforce;

@@ -5,9 +5,10 @@
 //
 // Method: the tangent angle psi is the independent variable on [psi0, psi1],
 //   psi0 = delta1 + theta - 90 deg (smaller sphere), psi1 = 90 deg - delta2 - theta (larger one),
-// with delta2 from the first integral F* = rho cos psi + u*/2 rho^2 (bracketed root, machine
-// precision). States z, rho; CVODES quadratures for the volume, the area and mu_Saw, plus two
-// F-derivatives that give d(gap)/d(delta1) and d(V*)/d(delta1) exactly (used at the fold).
+// with delta2 from the first integral F* = rho cos psi + u*/2 rho^2 (closed form polished by Newton,
+// machine precision). rho(psi) follows from the same first integral, so the CVODES state is z alone;
+// CVODES quadratures for the volume, the area and mu_Saw, plus two F-derivatives that give
+// d(gap)/d(delta1) and d(V*)/d(delta1) exactly (used at the fold).
 //
 // Admissible filling angles (decision, see BridgeSolver::max_delta1): delta1 may exceed
 // 90 deg - theta. The meridian stays a graph over the axis as long as psi stays in (-90, 90) deg;
@@ -39,9 +40,9 @@ struct BridgeParameters {
 // The global error of the variable-order Adams method is ~10-200 x rel_tol (largest at small u*
 // where psi0 nears -90 deg, and in V* = int pi rho^2 dz - caps, which cancels). Default 1e-11:
 // over r in [1, 10], theta in [0, 60] deg, u* in [0.5, 5000], gaps from contact to 0.995 d_rupt
-// the worst relative deviation from tests/reference_meridian.hpp is ~2.5e-9 (at 1e-10 it is
-// ~8e-9, too close to the 1e-8 target); identity residual <= ~1.2e-10 (~1.4e-9 at 1e-10).
-// Cost: ~60 CVODES steps, ~55-60 us CPU per solve at 1e-11 (~50 steps, ~48 us at 1e-10) on the
+// the worst relative deviation from tests/reference_meridian.hpp is ~9e-10 (test_bridge_family,
+// 567 bridges; it was ~2.5e-9 with z and rho both as CVODES states, ~8e-9 then at 1e-10);
+// identity residual <= ~1e-10. Cost: ~60 CVODES steps, ~54 us CPU per solve at 1e-11 on the
 // shared 2-core VM (test BridgeSolverCost.MicrosecondsPerSolve prints the numbers).
 struct SolverAccuracy {
   double rel_tol = 1e-11;
@@ -65,7 +66,9 @@ struct BridgeSolution {
   double dvolume_ddelta1 = 0.0;     // d V*/d delta1
   double dforce_ddelta1 = 0.0;      // d F*/d delta1
   double ddelta2_ddelta1 = 0.0;     // d delta2/d delta1
-  double first_integral_drift = 0.0;  // |F*(end of the integrated meridian) - F*| / F*
+  // |F*(rho_end, psi1) - F*| / F*: rho comes from the first integral, so this is rounding-level by
+  // construction (a consistency check of the closed form for rho and of delta2, not of CVODES).
+  double first_integral_drift = 0.0;
   long steps = 0;                     // CVODES steps
 };
 

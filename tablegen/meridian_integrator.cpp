@@ -16,13 +16,21 @@
 namespace munsat::tablegen {
 namespace {
 
-constexpr int kStates = 2;       // z, rho
+constexpr int kStates = 1;       // z (rho(psi) from the first integral)
 constexpr int kQuadratures = 6;  // volume, area, saw_axial, saw_transverse, dL/dF, dV/dF
 // Absolute tolerance = rel_tol * kAbsFraction * (typical magnitude): every integrand is positive,
 // so relative control carries the error budget once an integral has grown.
 constexpr double kAbsFraction = 1e-3;
+// The right-hand sides depend on psi only, so the Adams corrector equation is explicit and its first
+// fixed-point iterate is its exact solution: a convergence coefficient this large accepts it
+// without the (pointless) second iteration that the default 0.1 asks for near the error limit.
+constexpr double kNonlinConvCoef = 1e10;
 constexpr long kMaxSteps = 200000;
 constexpr double pi = std::numbers::pi;
+
+// The vectors have 1 and 6 entries: plain scalar loops beat the vectorised versions (whose run-time
+// alias checks and remainder loops cost more than the arithmetic at these lengths).
+#define MUNSAT_SCALAR_LOOP __attribute__((optimize("no-tree-vectorize")))
 
 void check_flag(int flag, const char* function, const std::string& last_message) {
   if (flag < 0) {
@@ -37,15 +45,13 @@ T* check_pointer(T* p, const char* function) {
   return p;
 }
 
-// Leaner N_Vector kernels for the two tiny serial vectors (2 states, 6 quadratures), installed in
+// Leaner N_Vector kernels for the two tiny serial vectors (1 state, 6 quadratures), installed in
 // their ops tables before CVODES clones its work vectors from them. CVODES calls these a few dozen
 // times per step (the Nordsieck predictor alone does q(q+1)/2 linear sums per vector), and at these
-// lengths the stock serial versions' dispatch costs more than the arithmetic: 1.5-1.8x fewer us per
-// solve (rel_tol 1e-2 ... 1e-11). Same operations in the same order as the serial module
-// (N_VLinearSum_Serial's special cases a = +-b, a or b = +-1 give the same roundings), so results
-// are bit-identical to the stock kernels in the default (portable, no FMA) build; with
-// MUNSAT_NATIVE the compiler may contract a x + b y into an FMA (last-bit differences only).
-void linear_sum(double a, N_Vector x, double b, N_Vector y, N_Vector z) {
+// lengths the stock serial versions' special-case dispatch costs more than the arithmetic.
+// linear_sum keeps N_VLinearSum_Serial's special cases (same roundings); the others are the plain
+// element-wise formulas of the serial module.
+MUNSAT_SCALAR_LOOP void linear_sum(double a, N_Vector x, double b, N_Vector y, N_Vector z) {
   const sunindextype n = NV_LENGTH_S(x);
   const double* xd = NV_DATA_S(x);
   const double* yd = NV_DATA_S(y);
@@ -61,7 +67,7 @@ void linear_sum(double a, N_Vector x, double b, N_Vector y, N_Vector z) {
   }
 }
 
-double wrms_norm(N_Vector x, N_Vector w) {
+MUNSAT_SCALAR_LOOP double wrms_norm(N_Vector x, N_Vector w) {
   const sunindextype n = NV_LENGTH_S(x);
   const double* xd = NV_DATA_S(x);
   const double* wd = NV_DATA_S(w);
@@ -74,7 +80,7 @@ double wrms_norm(N_Vector x, N_Vector w) {
 }
 
 // Z[j] = a[j] x + Y[j], j < nvec.
-int scale_add_multi(int nvec, double* a, N_Vector x, N_Vector* Y, N_Vector* Z) {
+MUNSAT_SCALAR_LOOP int scale_add_multi(int nvec, double* a, N_Vector x, N_Vector* Y, N_Vector* Z) {
   const sunindextype n = NV_LENGTH_S(x);
   const double* xd = NV_DATA_S(x);
   for (int j = 0; j < nvec; ++j) {
@@ -85,14 +91,74 @@ int scale_add_multi(int nvec, double* a, N_Vector x, N_Vector* Y, N_Vector* Z) {
   return 0;
 }
 
+MUNSAT_SCALAR_LOOP void scale(double c, N_Vector x, N_Vector z) {
+  const sunindextype n = NV_LENGTH_S(x);
+  const double* xd = NV_DATA_S(x);
+  double* zd = NV_DATA_S(z);
+  for (sunindextype i = 0; i < n; ++i) zd[i] = c * xd[i];
+}
+
+MUNSAT_SCALAR_LOOP void abs_value(N_Vector x, N_Vector z) {
+  const sunindextype n = NV_LENGTH_S(x);
+  const double* xd = NV_DATA_S(x);
+  double* zd = NV_DATA_S(z);
+  for (sunindextype i = 0; i < n; ++i) zd[i] = std::fabs(xd[i]);
+}
+
+MUNSAT_SCALAR_LOOP void inverse(N_Vector x, N_Vector z) {
+  const sunindextype n = NV_LENGTH_S(x);
+  const double* xd = NV_DATA_S(x);
+  double* zd = NV_DATA_S(z);
+  for (sunindextype i = 0; i < n; ++i) zd[i] = 1.0 / xd[i];
+}
+
+MUNSAT_SCALAR_LOOP void constant(double c, N_Vector z) {
+  const sunindextype n = NV_LENGTH_S(z);
+  double* zd = NV_DATA_S(z);
+  for (sunindextype i = 0; i < n; ++i) zd[i] = c;
+}
+
+// Z[j] = c[j] X[j], j < nvec.
+MUNSAT_SCALAR_LOOP int scale_vector_array(int nvec, double* c, N_Vector* X, N_Vector* Z) {
+  const sunindextype n = NV_LENGTH_S(X[0]);
+  for (int j = 0; j < nvec; ++j) {
+    const double* xd = NV_DATA_S(X[j]);
+    double* zd = NV_DATA_S(Z[j]);
+    for (sunindextype i = 0; i < n; ++i) zd[i] = c[j] * xd[i];
+  }
+  return 0;
+}
+
+// z = sum_j c[j] X[j], j < nvec (z may be X[0]).
+MUNSAT_SCALAR_LOOP int linear_combination(int nvec, double* c, N_Vector* X, N_Vector z) {
+  const sunindextype n = NV_LENGTH_S(z);
+  double* zd = NV_DATA_S(z);
+  for (sunindextype i = 0; i < n; ++i) {
+    double sum = 0.0;
+    for (int j = 0; j < nvec; ++j) sum += c[j] * NV_DATA_S(X[j])[i];
+    zd[i] = sum;
+  }
+  return 0;
+}
+
 void use_lean_kernels(N_Vector v) {
   v->ops->nvlinearsum = &linear_sum;
   v->ops->nvwrmsnorm = &wrms_norm;
   v->ops->nvscaleaddmulti = &scale_add_multi;
+  v->ops->nvscale = &scale;
+  v->ops->nvabs = &abs_value;
+  v->ops->nvinv = &inverse;
+  v->ops->nvconst = &constant;
+  v->ops->nvscalevectorarray = &scale_vector_array;
+  v->ops->nvlinearcombination = &linear_combination;
 }
 
+// rho(psi) on the meridian from the first integral F* = rho cos psi + u*/2 rho^2: the positive root
+// rho = 2 F* / (cos psi + sqrt(cos^2 psi + 2 u* F*)) (no cancellation for cos psi > 0, u* >= 0).
+double rho_of(double c, double force, double ustar) { return 2.0 * force / (c + std::sqrt(c * c + 2.0 * ustar * force)); }
+
 // The integrands from c = cos psi, s = sin psi (shared by the public functions and the CVODES
-// callbacks, which reuse c and s across the evaluations at one psi).
+// callbacks, which reuse c, s and rho across the evaluations at one psi).
 void state_rates_cs(double c, double s, double rho, double ustar, double rates[2]) {
   const double ds_dpsi = rho / (c + ustar * rho);
   rates[0] = c * ds_dpsi;  // dz/dpsi
@@ -128,38 +194,35 @@ struct MeridianIntegrator::Impl {
   void* cvode = nullptr;
   N_Vector y = nullptr, abs_tol = nullptr, quad = nullptr, quad_abs_tol = nullptr;
   SUNNonlinearSolver nonlinear_solver = nullptr;
-  double ustar = 0.0;
-  // cos, sin of the last psi seen: CVODES evaluates the state right-hand side several times per
-  // step at the same psi (fixed-point iterations) and then the quadratures there.
-  double trig_psi = std::numeric_limits<double>::quiet_NaN(), trig_cos = 1.0, trig_sin = 0.0;
+  double ustar = 0.0, force = 0.0;
+  // cos psi, sin psi and rho(psi) at the last psi seen: CVODES evaluates the state right-hand side
+  // once or twice per step at the same psi (fixed-point iterations) and then the quadratures there.
+  double at_psi = std::numeric_limits<double>::quiet_NaN(), at_cos = 1.0, at_sin = 0.0, at_rho = 0.0;
   std::string last_message;
 
-  void trig(double psi, double& c, double& s) {
-    if (psi != trig_psi) {
-      trig_psi = psi;
-      trig_cos = std::cos(psi);
-      trig_sin = std::sin(psi);
+  void point(double psi) {
+    if (psi != at_psi) {
+      at_psi = psi;
+      at_cos = std::cos(psi);
+      at_sin = std::sin(psi);
+      at_rho = rho_of(at_cos, force, ustar);
     }
-    c = trig_cos;
-    s = trig_sin;
   }
 
-  static int rhs(double psi, N_Vector y, N_Vector ydot, void* user_data) {
+  static int rhs(double psi, N_Vector, N_Vector ydot, void* user_data) {
     auto* self = static_cast<Impl*>(user_data);
-    const double rho = NV_Ith_S(y, 1);
-    if (!(rho > 0.0)) return 1;  // recoverable: CVODES retries with a smaller step
-    double c, s;
-    self->trig(psi, c, s);
-    state_rates_cs(c, s, rho, self->ustar, N_VGetArrayPointer(ydot));
+    self->point(psi);
+    if (!(self->at_cos > 0.0)) return 1;  // recoverable: CVODES retries with a smaller step
+    double rates[2];
+    state_rates_cs(self->at_cos, self->at_sin, self->at_rho, self->ustar, rates);
+    NV_Ith_S(ydot, 0) = rates[0];
     return 0;
   }
-  static int quad_rhs(double psi, N_Vector y, N_Vector qdot, void* user_data) {
+  static int quad_rhs(double psi, N_Vector, N_Vector qdot, void* user_data) {
     auto* self = static_cast<Impl*>(user_data);
-    const double rho = NV_Ith_S(y, 1);
-    if (!(rho > 0.0)) return 1;
-    double c, s;
-    self->trig(psi, c, s);
-    quadrature_rates_cs(c, s, rho, self->ustar, N_VGetArrayPointer(qdot));
+    self->point(psi);
+    if (!(self->at_cos > 0.0)) return 1;
+    quadrature_rates_cs(self->at_cos, self->at_sin, self->at_rho, self->ustar, N_VGetArrayPointer(qdot));
     return 0;
   }
   static void error_handler(int, const char* module, const char* function, char* msg, void* data) {
@@ -190,6 +253,7 @@ struct MeridianIntegrator::Impl {
     check_flag(CVodeSetMaxNumSteps(cvode, kMaxSteps), "CVodeSetMaxNumSteps", last_message);
     nonlinear_solver = check_pointer(SUNNonlinSol_FixedPoint(y, 0, context), "SUNNonlinSol_FixedPoint");
     check_flag(CVodeSetNonlinearSolver(cvode, nonlinear_solver), "CVodeSetNonlinearSolver", last_message);
+    check_flag(CVodeSetNonlinConvCoef(cvode, kNonlinConvCoef), "CVodeSetNonlinConvCoef", last_message);
     check_flag(CVodeQuadInit(cvode, &Impl::quad_rhs, quad), "CVodeQuadInit", last_message);
     check_flag(CVodeQuadSVtolerances(cvode, 1e-10, quad_abs_tol), "CVodeQuadSVtolerances", last_message);
     check_flag(CVodeSetQuadErrCon(cvode, SUNTRUE), "CVodeSetQuadErrCon", last_message);
@@ -210,21 +274,23 @@ MeridianIntegrator::~MeridianIntegrator() = default;
 MeridianIntegrator::MeridianIntegrator(MeridianIntegrator&&) noexcept = default;
 MeridianIntegrator& MeridianIntegrator::operator=(MeridianIntegrator&&) noexcept = default;
 
-MeridianIntegrals MeridianIntegrator::integrate(double psi0_rad, double psi1_rad, double rho0, double ustar,
+double MeridianIntegrator::rho_at(double psi, double force, double ustar) { return rho_of(std::cos(psi), force, ustar); }
+
+MeridianIntegrals MeridianIntegrator::integrate(double psi0_rad, double psi1_rad, double force, double ustar,
                                                 const MeridianTolerances& tol) {
-  if (!(psi1_rad > psi0_rad) || !(rho0 > 0.0) || !(ustar >= 0.0)) {
-    throw std::invalid_argument("MeridianIntegrator::integrate: needs psi1 > psi0, rho0 > 0, u* >= 0");
+  if (!(psi1_rad > psi0_rad) || !(force > 0.0) || !(ustar >= 0.0)) {
+    throw std::invalid_argument("MeridianIntegrator::integrate: needs psi1 > psi0, F* > 0, u* >= 0");
   }
   Impl& m = *impl_;
   m.ustar = ustar;
+  m.force = force;
+  m.at_psi = std::numeric_limits<double>::quiet_NaN();
   m.last_message.clear();
   double* y = N_VGetArrayPointer(m.y);
   double* atol = N_VGetArrayPointer(m.abs_tol);
   double* qatol = N_VGetArrayPointer(m.quad_abs_tol);
   y[0] = 0.0;
-  y[1] = rho0;
   atol[0] = tol.rel_tol * kAbsFraction * tol.integral_scale[0];
-  atol[1] = tol.rel_tol * kAbsFraction * tol.rho_scale;
   for (int k = 0; k < kQuadratures; ++k) qatol[k] = tol.rel_tol * kAbsFraction * tol.integral_scale[k + 1];
   N_VConst(0.0, m.quad);
 
@@ -247,7 +313,7 @@ MeridianIntegrals MeridianIntegrator::integrate(double psi0_rad, double psi1_rad
   const double* q = N_VGetArrayPointer(m.quad);
   MeridianIntegrals out;
   out.axial_length = y[0];
-  out.rho_end = y[1];
+  out.rho_end = rho_of(std::cos(psi1_rad), force, ustar);
   out.volume_integral = q[0];
   out.area = q[1];
   out.saw_axial = q[2];

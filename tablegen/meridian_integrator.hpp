@@ -1,11 +1,13 @@
 #pragma once
 // CVODES integration of one Laplace-Young meridian with the tangent angle psi as the
 // independent variable (bridge-math.md, "The meridian"):
-//     ds/dpsi = rho / (cos psi + u* rho),  dz/dpsi = cos psi ds/dpsi,  drho/dpsi = sin psi ds/dpsi,
-// valid for u* >= 0 and psi in (-90, 90) deg, where d psi/ds > 0. States: z, rho. Quadratures
-// (CVodeQuadInit, error-controlled): the volume and area integrals, the two components of the
-// liquid-gas tensor mu_Saw, and two F-derivatives used for d(gap)/d(delta1) and d(V)/d(delta1).
-// Adams-Moulton with fixed-point iteration (the problem is not stiff).
+//     ds/dpsi = rho / (cos psi + u* rho),  dz/dpsi = cos psi ds/dpsi,
+// valid for u* >= 0 and psi in (-90, 90) deg, where d psi/ds > 0. rho is an explicit function of psi
+// through the first integral F* = rho cos psi + u*/2 rho^2 (rho = 2F*/(cos psi + sqrt(cos^2 psi +
+// 2u* F*)), no cancellation), so the one CVODES state is z; quadratures (CVodeQuadInit,
+// error-controlled): the volume and area integrals, the two components of the liquid-gas tensor
+// mu_Saw, and two F-derivatives used for d(gap)/d(delta1) and d(V)/d(delta1). Adams-Moulton with
+// fixed-point iteration (not stiff; with psi-only right-hand sides the corrector is explicit).
 //
 // Thread safety: one object owns its SUNContext and CVODES memory and reuses them across calls
 // (CVodeReInit): never share one object between threads; give each thread (or curve) its own.
@@ -17,7 +19,7 @@ namespace munsat::tablegen {
 // The integrals along the meridian, psi from psi0 to psi1 (dimensionless, lengths / R2).
 struct MeridianIntegrals {
   double axial_length = 0.0;     // L = int dz
-  double rho_end = 0.0;          // rho at psi1 (from the ODE; compare with sin(delta2))
+  double rho_end = 0.0;          // rho at psi1 (first integral; compare with sin(delta2))
   double volume_integral = 0.0;  // int pi rho^2 dz
   double area = 0.0;             // A = int 2 pi rho ds
   double saw_axial = 0.0;        // int 2 pi rho cos^2 psi ds  (= A - nn_ax)
@@ -31,7 +33,6 @@ struct MeridianIntegrals {
 // tolerances are set (absolute = rel_tol * kAbsFraction * scale, each integral being positive).
 struct MeridianTolerances {
   double rel_tol = 1e-10;
-  double rho_scale = 1.0;                 // smallest rho on the meridian
   std::array<double, 7> integral_scale{};  // z, then the six quadratures in the order above
 };
 
@@ -44,12 +45,15 @@ class MeridianIntegrator {
   MeridianIntegrator(const MeridianIntegrator&) = delete;
   MeridianIntegrator& operator=(const MeridianIntegrator&) = delete;
 
-  // Integrate from (psi0, z = 0, rho0) to psi1 > psi0 (rad). Throws std::runtime_error on a
-  // CVODES failure (the message names the function and its flag).
-  MeridianIntegrals integrate(double psi0_rad, double psi1_rad, double rho0, double ustar,
+  // Integrate the meridian of first integral F* > 0 from (psi0, z = 0) to psi1 > psi0 (rad). Throws
+  // std::runtime_error on a CVODES failure (the message names the function and its flag).
+  MeridianIntegrals integrate(double psi0_rad, double psi1_rad, double force, double ustar,
                               const MeridianTolerances& tol);
+  // rho(psi) from the first integral: 2 F* / (cos psi + sqrt(cos^2 psi + 2 u* F*)).
+  static double rho_at(double psi, double force, double ustar);
 
-  // The integrands at (psi, rho): d/dpsi of [z, rho] and of the six quadratures.
+  // The integrands at (psi, rho): d/dpsi of [z, rho] and of the six quadratures (rho on the
+  // meridian is rho_at(psi, F*, u*)).
   static void state_rates(double psi, double rho, double ustar, double rates[2]);
   static void quadrature_rates(double psi, double rho, double ustar, double rates[6]);
 

@@ -120,14 +120,17 @@ struct SliceBuilder {
       for (std::size_t k = 0; k < st.count; ++k)
         for (std::size_t ir = 0; ir < nr; ++ir) {
           const std::size_t c = blk.curve_index(iu, st.first + k, ir);
-          bool ok = blk.status[c] != int(ts::CurveStatus::kFailed);
-          for (std::size_t j = 0; j < ng && ok; ++j)
-            ok = blk.valid[c * ng + j] != 0 && blk.bridge[ts::kForce][c * ng + j] > 0 &&
-                 blk.bridge[ts::kVolume][c * ng + j] > 0 && blk.rupture_gap[c] > 0;
+          bool ok = blk.status[c] != int(ts::CurveStatus::kFailed) && blk.rupture_gap[c] > 0;
+          for (std::size_t j = 0; j < ng && ok; ++j) {
+            ok = blk.valid[c * ng + j] != 0;
+            for (std::size_t q = 0; q < ts::kNumQuantities && ok; ++q)
+              ok = !TableSlice::in_log(int(q)) || blk.bridge[q][c * ng + j] > 0;
+          }
           if (!ok)
             throw FileFormatError(file, std::string(ts::kBridgeValid),
                                   fmt::format("the curve u* = {:.6g}, theta = {:.6g} deg, r = {:.6g} that this scene "
-                                              "needs has unsolved points (valid = 0 / status failed): regenerate the "
+                                              "needs has unsolved points (valid = 0 / status failed / a non-positive "
+                                              "F*, V*, filling angle, area or tensor): regenerate the "
                                               "table or move the scene off it",
                                               blk.ustar[iu], blk.theta_deg[st.first + k], blk.r[ir]));
         }
@@ -150,8 +153,9 @@ struct SliceBuilder {
             for (std::size_t k = 0; k < st.count; ++k) {
               const std::size_t p = blk.point_index(iu, st.first + k, ir, j);
               double x = blk.bridge[q][p];
-              // F* and V* (> 0) are interpolated in log, their s-derivatives as d log X/ds.
-              if (q == ts::kForce || q == ts::kVolume) x = std::log(x);
+              // positive quantities in log (TableSlice::in_log), the s-derivatives of F*, V* as
+              // d log X/ds.
+              if (TableSlice::in_log(int(q))) x = std::log(x);
               if (q == ts::kDForceDs) x /= blk.bridge[ts::kForce][p];
               if (q == ts::kDVolumeDs) x /= blk.bridge[ts::kVolume][p];
               v += st.w[k] * x;
@@ -256,7 +260,7 @@ BridgeProperties PairCurve::properties(double gap_star) const {
       for (std::size_t a = 0; a < stencil_u.count; ++a)
         for (std::size_t b = 0; b < stencil_r.count; ++b)
           v += ss.w[k] * stencil_u.w[a] * stencil_r.w[b] * sl.value(qi, stencil_u.first + a, stencil_r.first + b, ss.first + k);
-    return v;
+    return TableSlice::in_log(qi) ? std::exp(v) : v;
   };
   BridgeProperties p;
   p.r = r;

@@ -15,7 +15,9 @@
 //                 pair's scales (R2, d_rupt in metres, 2 pi gamma R2). Each step costs one sqrt
 //                 and one cubic (force_star).
 // Interpolation coordinates: theta in degrees, log u*, log r, and s (uniform); interpolated
-// values: log d_rupt, log F*, log V* (all > 0; near-linear in log u*), the rest as they are.
+// values: log d_rupt, log F*, log V* (all > 0; near-linear in log u*), and the logs of the other
+// positive power-law-like quantities (filling angles, neck radius, area, mu_Ssw, mu_Saw;
+// TableSlice::in_log), the rest (energy, mu_Gamma) as they are.
 // "cubic": Lagrange through 6 nodes per axis (interp::kCrossPoints; quintic) in theta, log u*,
 // log r -- done once per slice / pair class, never per step -- and cubic Hermite in s with the
 // table's exact d/ds of F* and V* (6-point Lagrange in s for the other quantities, output only).
@@ -127,10 +129,23 @@ class TableSlice : public std::enable_shared_from_this<TableSlice> {
   const std::vector<double>& ustar() const { return ustar_; }
   const std::vector<double>& r() const { return r_; }
   std::size_t n_gap() const { return n_gap_; }
-  // Slice value of quantity q at (iu, ir, j) and the per-curve values at (iu, ir). F*, V* are
-  // held as log F*, log V*, and dforce_ds, dvolume_ds as d log F*/ds, d log V*/ds.
+  // Slice value of quantity q at (iu, ir, j) and the per-curve values at (iu, ir). The quantities
+  // with in_log(q) are held as log x (all > 0, checked at load); dforce_ds, dvolume_ds as
+  // d log F*/ds, d log V*/ds; the others (gap, energy, mu_Gamma, identity_residual) as they are.
   double value(int q, std::size_t iu, std::size_t ir, std::size_t j) const {
     return q_[static_cast<std::size_t>(q)][(iu * r_.size() + ir) * n_gap_ + j];
+  }
+  // Interpolated in log: F*, V* (= mu_Vw) and every other quantity that is positive for every
+  // bridge and goes to zero only as a power of the bridge size (filling angles, neck radius,
+  // area, mu_Ssw, mu_Saw = [2 nn_tr, nn_ax + nn_tr]): near-linear in log u* and log r, so their
+  // worst Lagrange error over the default domain is 4-100x smaller than in the values themselves
+  // (bench/lookup/tensor_accuracy). Not mu_Gamma: its components vanish inside the domain
+  // (sin 2 delta at delta = 90 deg, cos(delta + theta) at delta + theta = 90 deg).
+  static constexpr bool in_log(int q) {
+    namespace ts = table_schema;
+    return q == ts::kForce || q == ts::kVolume || q == ts::kMuVwAx || q == ts::kDelta1 || q == ts::kDelta2 ||
+           q == ts::kNeckRadius || q == ts::kArea || q == ts::kMuSswAx || q == ts::kMuSswTr || q == ts::kMuSawAx ||
+           q == ts::kMuSawTr;
   }
   double rupture_gap(std::size_t iu, std::size_t ir) const { return std::exp(rupture_[iu * r_.size() + ir]); }
   double min_gap(std::size_t iu, std::size_t ir) const { return min_gap_[iu * r_.size() + ir]; }

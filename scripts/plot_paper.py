@@ -169,6 +169,23 @@ def mohr_coulomb(runs):
     return mc
 
 
+def mc_bound(runs, mc):
+    """Largest q_cont/p_cont of every path (where p_cont >= a tenth of its start) over the packing's
+    compression line M (1 = on the line)."""
+    res = {}
+    for r in runs.values():
+        if r["kind"] != "path" or r["packing"] not in mc:
+            continue
+        s = select(r["series"], PATH_STAGE)
+        M = mc[r["packing"]]["M_compression"]
+        p0 = s["p_cont_Pa"][0] if s["p_cont_Pa"] else 0.0
+        # a dilatant path can unload a packing to p_cont ~ 0, where q/p means nothing: p_cont >= p0/10
+        ratios = [q / p for p, q in zip(s["p_cont_Pa"], s["q_cont_Pa"]) if p >= 0.1 * p0 > 0]
+        if ratios:
+            res[r["name"]] = max(ratios) / M
+    return res
+
+
 def path_series(runs, packing, state, R, half=False):
     name = f"{packing}_{state}_R{R:g}" + ("_half_rate" if half else "")
     r = runs.get(name)
@@ -176,21 +193,20 @@ def path_series(runs, packing, state, R, half=False):
 
 
 def agreement(runs):
-    """Dry vs wet contact stress q_cont, p_cont at a few ||eps||: relative to the dry value."""
+    """Dry vs wet contact stress q_cont, p_cont at a few ||eps||, over the dry sample's initial p_cont (p0)."""
     res = {}
     for packing in ("dense", "loose"):
         for R in (0.0, 0.2, 1.0, 5.0):
             d, w = path_series(runs, packing, "dry", R), path_series(runs, packing, "wet", R)
             if not d or not w:
                 continue
-            row = {}
-            for e in (0.005, 0.01, 0.02, 0.05):
+            row, p0 = {}, d["p_cont_Pa"][0]
+            for e in (0.01, 0.02, 0.05, 0.10):
                 qd, qw = interp(d["eps_norm"], d["q_cont_Pa"], e), interp(w["eps_norm"], w["q_cont_Pa"], e)
                 pd, pw = interp(d["eps_norm"], d["p_cont_Pa"], e), interp(w["eps_norm"], w["p_cont_Pa"], e)
                 if math.isfinite(qd) and math.isfinite(qw):
                     row[f"{e:g}"] = dict(q_dry_kPa=qd / 1e3, q_wet_kPa=qw / 1e3, p_dry_kPa=pd / 1e3,
-                                         p_wet_kPa=pw / 1e3, rel_q=(qw - qd) / abs(qd) if qd else float("nan"),
-                                         rel_p=(pw - pd) / abs(pd) if pd else float("nan"))
+                                         p_wet_kPa=pw / 1e3, dq_over_p0=(qw - qd) / p0, dp_over_p0=(pw - pd) / p0)
             res[f"{packing}_R{R:g}"] = row
     return res
 
@@ -237,19 +253,30 @@ def rate_check(runs):
 
 
 def inertial(runs):
-    """Inertial number I = rate d sqrt(rho / p_cont) at the lowest p_cont of every path, and the largest."""
-    per_run, worst = {}, dict(I=0.0, run="")
+    """Inertial number I = rate d sqrt(rho / p_cont) at the lowest p_cont of every path, and the largest.
+
+    A path that unloads its packing (the loose packings liquefy on the isochoric path, the dilatant
+    R = 0.2 path empties them) drives I up without bound as p_cont -> 0, whatever the rate: I is
+    taken where p_cont >= p0/4 (I at most twice its initial value) and a path that goes below is
+    listed as unloaded, with its lowest p_cont. The rate check (half rate) covers the whole path."""
+    per_run, worst, unloaded = {}, dict(I=0.0, run=""), {}
     for r in runs.values():
         if r["kind"] != "path":
             continue
         s = select(r["series"], PATH_STAGE)
-        pmin = min(s["p_cont_Pa"]) if s["p_cont_Pa"] else float("nan")
-        if pmin > 0:
-            I = r["rate"] * MEAN_DIAMETER * math.sqrt(DENSITY / pmin)
-            per_run[r["name"]] = dict(I=I, rate=r["rate"], p_cont_min_kPa=pmin / 1e3)
-            if I > worst["I"]:
-                worst = dict(I=I, run=r["name"], p_cont_min_kPa=pmin / 1e3)
+        if not s["p_cont_Pa"]:
+            continue
+        p0 = s["p_cont_Pa"][0]
+        pall = min(s["p_cont_Pa"])
+        if pall < 0.25 * p0:
+            unloaded[r["name"]] = dict(p_cont_min_kPa=pall / 1e3, p0_kPa=p0 / 1e3)
+        pmin = min(p for p in s["p_cont_Pa"] if p >= 0.25 * p0)
+        I = r["rate"] * MEAN_DIAMETER * math.sqrt(DENSITY / pmin)
+        per_run[r["name"]] = dict(I=I, rate=r["rate"], p_cont_min_kPa=pmin / 1e3)
+        if I > worst["I"]:
+            worst = dict(I=I, run=r["name"], p_cont_min_kPa=pmin / 1e3)
     worst["per_run"] = per_run
+    worst["unloaded_below_p0_over_4"] = unloaded
     return worst
 
 
@@ -349,7 +376,8 @@ def main():
     runs = load_runs(run_dir)
     t1, lines = table1(runs)
     mc = mohr_coulomb(runs)
-    summary = dict(table1=t1, mohr_coulomb=mc, dry_wet_agreement=agreement(runs), capillary=capillary(runs),
+    summary = dict(table1=t1, mohr_coulomb=mc, mc_bound=mc_bound(runs, mc), dry_wet_agreement=agreement(runs),
+                   capillary=capillary(runs),
                    rate_check=rate_check(runs), inertial_number_max=inertial(runs))
     set_json = os.path.join(run_dir, "set.json")
     if os.path.exists(set_json):
@@ -378,10 +406,30 @@ def main():
     for p, m in mc.items():
         tail.append(f"- {p} dry triaxial (lateral {m['lateral_stress_kPa']:.1f} kPa): peak q/p = {m['M_compression']:.3f}, "
                     f"phi = {m['phi_deg']:.1f} deg at eps1 = {100 * m['eps1_at_peak']:.1f} %")
+    mb = summary["mc_bound"]
+    if mb:
+        w = max(mb.items(), key=lambda kv: kv[1])
+        tail.append(f"- Mohr-Coulomb bound: the largest q_cont/p_cont of any path is {w[1]:.3f} x the packing's "
+                    f"line ({w[0]}); paths above it: {sum(1 for v in mb.values() if v > 1.0)} of {len(mb)}")
+    ag = summary["dry_wet_agreement"]
+    if ag:
+        tail += ["", "Dry vs wet contact stress: (q_cont wet - q_cont dry) / p0 at ||eps|| = 1, 2, 5, 10 %, with p0 the",
+                 "dry sample's initial p (20.6 / 17.3 kPa); then the same for p_cont:", "",
+                 "| packing, path | dq 1 % | dq 2 % | dq 5 % | dq 10 % | dp 1 % | dp 2 % | dp 5 % | dp 10 % |",
+                 "|---|---|---|---|---|---|---|---|---|"]
+        for k, row in ag.items():
+            es = ("0.01", "0.02", "0.05", "0.1")
+            cells = [f"{100 * row[e]['dq_over_p0']:+.1f} %" if e in row else "" for e in es]
+            cells += [f"{100 * row[e]['dp_over_p0']:+.1f} %" if e in row else "" for e in es]
+            tail.append(f"| {k.replace('_', ', ')} | " + " | ".join(cells) + " |")
     I = summary["inertial_number_max"]
     if I.get("run"):
-        tail.append(f"- largest inertial number along the paths: {I['I']:.2e} ({I['run']}, p_cont down to "
-                    f"{I['p_cont_min_kPa']:.2f} kPa)")
+        tail.append(f"- largest inertial number along the paths (where p_cont >= p0/4): {I['I']:.2e} ({I['run']}, "
+                    f"p_cont down to {I['p_cont_min_kPa']:.2f} kPa)")
+        ul = I["unloaded_below_p0_over_4"]
+        if ul:
+            tail.append("- paths that unload their packing below p0/4 (liquefaction, loss of contacts): " +
+                        ", ".join(f"{k} (p_cont down to {v['p_cont_min_kPa']:.2f} kPa)" for k, v in sorted(ul.items())))
     rc = summary["rate_check"]
     if rc:
         w = max(rc.items(), key=lambda kv: kv[1]["max_dq_over_scale"])

@@ -363,8 +363,9 @@ struct alignas(64) Block {
   alignas(64) double cx[kBlock], cy[kBlock], cz[kBlock], h[kBlock];
   alignas(64) double gx[kBlock], gy[kBlock], gz[kBlock];      // wet: force on j of a bridge at a gap
   // per slot: pair, i, j; kind 0 contact, 1 bridge at a gap (wet, force in fx..fz by the pair pass)
+  alignas(64) double ri[kBlock], rj[kBlock];
   std::int32_t k[kBlock], i[kBlock], j[kBlock];
-  std::uint8_t kind[kBlock];
+  std::uint8_t kind[kBlock], was[kBlock];  // was: in contact in the previous pass
 };
 struct BlockConsts {
   double dt, ratio, tan_phi;
@@ -507,6 +508,23 @@ void Engine::force_kernel(const Model& mdl) {
       const std::size_t jend = a1;
       int cnt = 0;
       const auto flush = [&]() {
+        // the kinematics and history of the kept pairs (gathered for contacts only)
+        for (int m = 0; m < cnt; ++m) {
+          const std::size_t k = static_cast<std::size_t>(blk.k[m]);
+          const KVel& Vi = KV[blk.i[m]];
+          const KVel& Vj = KV[blk.j[m]];
+          const double ri = blk.ri[m], rj = blk.rj[m];
+          blk.dvx[m] = Vj.vx - Vi.vx; blk.dvy[m] = Vj.vy - Vi.vy; blk.dvz[m] = Vj.vz - Vi.vz;
+          blk.swx[m] = Vi.wx + Vj.wx; blk.swy[m] = Vi.wy + Vj.wy; blk.swz[m] = Vi.wz + Vj.wz;
+          blk.ox[m] = ri * Vi.wx + rj * Vj.wx; blk.oy[m] = ri * Vi.wy + rj * Vj.wy; blk.oz[m] = ri * Vi.wz + rj * Vj.wz;
+          blk.kn[m] = KN[k];
+          // shear history; a new contact has none (the rotation of +0 is +0)
+          const bool was = blk.was[m] != 0;
+          blk.Fx[m] = select(was, fsx[k], 0.0); blk.Fy[m] = select(was, fsy[k], 0.0); blk.Fz[m] = select(was, fsz[k], 0.0);
+          blk.npx[m] = npx[k]; blk.npy[m] = npy[k]; blk.npz[m] = npz[k];
+          if constexpr (Model::capillary_type::active) blk.fcap[m] = FC0[k];  // the bridge at contact (cached at formation)
+          else blk.fcap[m] = 0.0;
+        }
         if (use_avx2) block_avx2<Model, Diag>(blk, cnt, bc);
         else block_default<Model, Diag>(blk, cnt, bc);
         for (int m = 0; m < cnt; ++m) {
@@ -545,16 +563,16 @@ void Engine::force_kernel(const Model& mdl) {
           const double nx = blk.npx[m], ny = blk.npy[m], nz = blk.npz[m];
           fsx[k] = Fx; fsy[k] = Fy; fsz[k] = Fz;
           npx[k] = nx; npy[k] = ny; npz[k] = nz;
-          const double ai = KP[i].r - h;
+          const double ai = blk.ri[m] - h;
           A.fx -= fx; A.fy -= fy; A.fz -= fz;
           A.tx -= ai * cx; A.ty -= ai * cy; A.tz -= ai * cz;
           if (!boundary) {
             FT& B = FTA[j];
-            const double aj = KP[j].r - h;
+            const double aj = blk.rj[m] - h;
             B.fx += fx; B.fy += fy; B.fz += fz;
             B.tx -= aj * cx; B.ty -= aj * cy; B.tz -= aj * cz;
           } else {
-            const double aj = KP[j].r - h;
+            const double aj = blk.rj[m] - h;
             BOUT[BPOS[k]] = Pairs::BOut{fx, fy, fz, aj * cx, aj * cy, aj * cz};
           }
           if (Stress) {  // (Pairs::out is read only after a pass with the sums: output, VTK)
@@ -589,7 +607,6 @@ void Engine::force_kernel(const Model& mdl) {
       };
       for (std::size_t i = a0; i < a1; ++i) {
       const KPos Pi = KP[i];
-      const KVel& Vi = KV[i];
       const std::size_t kb = static_cast<std::size_t>(IOFF[i]), ke = static_cast<std::size_t>(IOFF[i + 1]);
       for (std::size_t k = kb; k < ke; ++k) {
         if constexpr (Model::capillary_type::active) {
@@ -620,19 +637,11 @@ void Engine::force_kernel(const Model& mdl) {
         // data-dependent branch on touching / not touching
         const bool tnow = d2 < rs * rs;
         const std::uint8_t was = touch[k];
-        const KVel& Vj = KV[j];
         const int m = cnt;
         blk.k[m] = static_cast<std::int32_t>(k); blk.i[m] = static_cast<std::int32_t>(i); blk.j[m] = j;
-        blk.kind[m] = 0;
+        blk.kind[m] = 0; blk.was[m] = was;
         blk.lx[m] = lx; blk.ly[m] = ly; blk.lz[m] = lz; blk.d2[m] = d2; blk.rs[m] = rs;
-        blk.dvx[m] = Vj.vx - Vi.vx; blk.dvy[m] = Vj.vy - Vi.vy; blk.dvz[m] = Vj.vz - Vi.vz;
-        blk.swx[m] = Vi.wx + Vj.wx; blk.swy[m] = Vi.wy + Vj.wy; blk.swz[m] = Vi.wz + Vj.wz;
-        blk.ox[m] = ri * Vi.wx + rj * Vj.wx; blk.oy[m] = ri * Vi.wy + rj * Vj.wy; blk.oz[m] = ri * Vi.wz + rj * Vj.wz;
-        blk.kn[m] = KN[k];
-        // shear history; a new contact has none (the rotation of +0 is +0)
-        blk.Fx[m] = select(was, fsx[k], 0.0); blk.Fy[m] = select(was, fsy[k], 0.0); blk.Fz[m] = select(was, fsz[k], 0.0);
-        blk.npx[m] = npx[k]; blk.npy[m] = npy[k]; blk.npz[m] = npz[k];
-        blk.fcap[m] = 0.0;
+        blk.ri[m] = ri; blk.rj[m] = rj;
         if (was != static_cast<std::uint8_t>(tnow)) {  // contact made or lost (rare)
           touch[k] = static_cast<std::uint8_t>(tnow);
           if (!tnow) {
@@ -647,7 +656,6 @@ void Engine::force_kernel(const Model& mdl) {
           if (tnow & !br & mdl.capillary.form_on_contact) {
             pairs.set_bridge(k, mdl.capillary.lookup->pair(ri, rj), mdl.capillary.lookup->scene().surface_tension);
           }
-          blk.fcap[m] = FC0[k];  // overlap: the bridge at contact (cached at formation); unused if not touching
           if (!tnow & br) {
             // a bridge at a gap: central attractive force until the gap reaches d_rupt
             const double d = std::sqrt(d2);

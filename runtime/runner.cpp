@@ -745,6 +745,19 @@ int Runner::run() {
     fmt::print("  final: p_cont = {:.3f} kPa, q_cont = {:.3f} kPa, porosity = {:.4f}, coordination = {:.3f} "
                "(mechanical {:.3f}, {} rattlers of {}), ||eps|| = {:.4g}, eps_v = {:.4g}\n",
                m.p / 1e3, m.q / 1e3, m.porosity, m.z, m.z_mech, m.n_rattlers, eng.p.size(), m.eps_norm, m.eps_v);
+    if (m.wet) {
+      double pc = 0, qc = 0, p4 = 0, q4 = 0, pt = 0, qt = 0, pb = 0, qb = 0;
+      p_q(m.w.sigma_cap, pc, qc);
+      p_q(m.w.sigma_cap_eq4, p4, q4);
+      p_q(m.w.sigma_total, pt, qt);
+      p_q(m.w.bishop, pb, qb);
+      fmt::print("  wet: u_c = {:.6g} Pa, {} bridges, S_r = {:.4g} %, p_cap = {:.3f} kPa, q_cap = {:.3f} kPa (Eq. 5), "
+                 "Bishop p = {:.3f} kPa (Eq. 10), total p = {:.3f} kPa, q = {:.3f} kPa (Eq. 2)\n"
+                 "       Eq. 4: p_cap = {:.3f} kPa, q_cap = {:.3f} kPa; relative difference to Eq. 5 with the bridges' own "
+                 "lengths {:.2e} (overlaps make the real branch vectors {:.2e} shorter)\n",
+                 m.w.u_c, m.w.n_bridges, 100.0 * m.w.S_r, pc / 1e3, qc / 1e3, pb / 1e3, pt / 1e3, qt / 1e3, p4 / 1e3,
+                 q4 / 1e3, m.w.rel_eq4_eq5, m.w.rel_overlap);
+    }
     if (!ck.empty()) fmt::print("  checkpoint: {}\n", ck);
     if (csv_) fmt::print("  time series: {}\n", path_join(sc.out_dir, sc.csv));
   }

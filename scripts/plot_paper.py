@@ -9,12 +9,14 @@ issue's tolerances), RESULTS_DIR/summary.json (every number quoted in the README
 half-rate runs exist). Stress sign: compression positive (Eq. 3), so the capillary stresses of
 Eqs. 4, 5 and 10 are negative (tensile); Fig. 6 plots -p_cap, -q_cap (see runtime/wet_README.md).
 """
-import csv
 import glob
 import json
 import math
 import os
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from timeseries import read_series  # noqa: E402
 
 PAPER = {  # Table 1 of the paper
     ("dense", "dry"): dict(p_kPa=20.6, u_c_kPa=None, S_r_pct=None, porosity=0.370, coordination=6.62),
@@ -26,26 +28,6 @@ TOL = dict(porosity=0.005, coordination=0.15, S_r_pct=0.1)  # issue 6 "Done when
 PREP_STAGE = {"dry": 2, "wet": 3}  # the scene's stage (file index) that ends the sample's preparation
 PATH_STAGE, TRIAX_STAGE = 4, 5
 DENSITY, MEAN_DIAMETER = 2650.0, 25e-6  # examples/paper/*.toml (inertial number)
-
-
-def read_series(path):
-    """Columns of a munsat-run CSV as lists; rows repeated by a resume (steps going back) are dropped."""
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    kept = []
-    for r in rows:
-        s = float(r["step"])
-        while kept and float(kept[-1]["step"]) >= s and r["stage_type"] == kept[-1]["stage_type"]:
-            kept.pop()
-        kept.append(r)
-    cols = {k: [] for k in (kept[0] if kept else {})}
-    for r in kept:
-        for k, v in r.items():
-            try:
-                cols[k].append(float(v))
-            except (TypeError, ValueError):
-                cols[k].append(v)
-    return cols
 
 
 def select(cols, stage):

@@ -5,8 +5,11 @@ Usage: /usr/bin/python3 scripts/plot_run.py TIMESERIES.csv OUT.png
 Wet runs (columns p_cap_Pa, p_cap_eq4_Pa, p_bishop_Pa) get a third panel: capillary stresses
 by Eq. 5, Eq. 4 and Bishop's Eq. 10.
 """
-import csv
+import os
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from timeseries import read_series  # noqa: E402
 
 import matplotlib
 
@@ -15,17 +18,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 
 def read(path):
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    if not rows:
+    cols = read_series(path)
+    if not cols:
         sys.exit(f"plot_run: {path} has no rows")
-    cols = {k: [] for k in rows[0]}
-    for row in rows:
-        for k, v in row.items():
-            try:
-                cols[k].append(float(v))
-            except (TypeError, ValueError):
-                cols[k].append(v)
     return cols
 
 

@@ -3,7 +3,9 @@
 //   u* (mu_Vw + mu_Ssw) + (mu_Saw + mu_Gamma) = [2 pi F* (1/r + 1 + d*), 0]
 // evaluated with looked-up values (what the wet DEM's Eq. 4 vs Eq. 5 check measures, bridge by
 // bridge). Each quantity's deviation is reported relative to itself (worst) and as its share of
-// the identity (|u* dX| or |dX| over 2 pi F* l*). Prints one JSON object.
+// the identity (|u* dX| or |dX| over 2 pi F* l*, component by component); the identity residual
+// is ||Eq.4 - Eq.5||_F / ||Eq.5||_F of the bridge (transverse component counted twice). Prints
+// one JSON object.
 //
 //   tensor_accuracy --table FILE.h5 [--families 200] [--gaps 4] [--seed 1] [--threads 2]
 //                   [--theta-min A --theta-max B --ustar-min .. --ustar-max .. --r-min .. --r-max ..]
@@ -148,9 +150,12 @@ int main(int argc, char** argv) {
         worst_id_direct = std::max(worst_id_direct, residual(d));
       }
     out["points"] = npts;
-    for (std::size_t q = 0; q < qs.size(); ++q)
-      out["quantities"][qs[q].name] = {{"worst_rel", worst_rel[q]}, {"worst_identity_share", worst_share[q]},
-                                       {"worst_identity_share_contact", worst_share_contact[q]}};
+    for (std::size_t q = 0; q < qs.size(); ++q) {
+      out["quantities"][qs[q].name] = {{"worst_rel", worst_rel[q]}};
+      if (q == 1 || q == 2) continue;  // filling angles enter the identity only through the tensors
+      out["quantities"][qs[q].name]["worst_identity_share"] = worst_share[q];
+      out["quantities"][qs[q].name]["worst_identity_share_contact"] = worst_share_contact[q];
+    }
     out["identity_lookup_worst"] = worst_id;
     out["identity_lookup_worst_at"] = worst_id_at;
     out["identity_lookup_worst_contact"] = worst_id_contact;

@@ -59,6 +59,14 @@ def main():
         o.write(f"Worst relative difference ||Eq.4 - Eq.5||_F / ||Eq.5||_F over the rows: **{worst:.3g}** with the "
                 f"tabulated tensors, **{worst_c:.3g}** with mu_Ssw, mu_Gamma in closed form from the interpolated "
                 f"filling angles (mu_Vw = V* and mu_Saw stay interpolated; target 1e-6).\n\n")
+        o.write("The identity is exact per bridge (direct solves: ~1e-11), so this is the lookup's interpolation error of "
+                "F* against that of the tensors, at contact for nearly every bridge, in u* (19-21) and r = R2/R1 "
+                "(1-1.105, the first interval of the r axis, whose stencil is one-sided). Per bridge, quantity by "
+                "quantity: `build/bench/lookup/tensor_accuracy --table TABLE --theta-min 0 --theta-max 0 --ustar-min 19 "
+                "--ustar-max 21 --r-min 1 --r-max 1.1053 --contact-only 1`; asserted against direct solves by "
+                "`LookupAccuracy.Eq4TensorsAndIdentityAtTheWetBenchmarkBox` (tests/test_lookup_accuracy.cpp). "
+                "With the 10-node r axis and linear tensor interpolation (before commit 03b1ff0) this scene gave "
+                "2.32e-06 (7.56e-07 closed form).\n\n")
         o.write("| step | bridges | contacts | S_r | p_cap (Pa) | q_cap (Pa) | p_cap Eq.4 (Pa) | rel Eq.4/Eq.5 | "
                 "rel closed | overlap effect | p_total (Pa) | p_bishop (Pa) | p_Vw | p_Ssw | p_Saw | p_Gamma |\n")
         o.write("|" + "---|" * 16 + "\n")

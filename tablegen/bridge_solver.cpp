@@ -95,8 +95,8 @@ double BridgeSolver::delta2_from_force(double force) const {
   // sin d2 sin(d2 + theta) + u*/2 sin^2 d2 = F*, increasing on [0, 90 deg - theta/2]. With
   // a = cos theta + u*/2 the left side is (a - a cos 2d2 + sin theta sin 2d2)/2 = (a - R cos(2 d2 + phi))/2,
   // R = hypot(a, sin theta), phi = atan2(sin theta, a) in [0, theta]: closed form
-  // d2 = (acos((a - 2F*)/R) - phi)/2, 2 d2 + phi in [0, 180 deg] on the monotone range. acos loses
-  // digits near +-1 (small d2, or d2 near the top), so two Newton steps polish it to machine precision.
+  // d2 = (acos((a - 2F*)/R) - phi)/2, 2 d2 + phi in [0, 180 deg] on the monotone range; two Newton
+  // steps polish it to machine precision.
   const double theta = p_.theta_deg * kDegree;
   const double d2_top = 0.5 * pi - 0.5 * theta;
   auto residual = [&](double d2) { return force_on_sphere(1.0, d2, theta, p_.ustar) - force; };
@@ -104,9 +104,13 @@ double BridgeSolver::delta2_from_force(double force) const {
   const double f_top = residual(d2_top);
   if (f_top <= 0.0) return d2_top;  // only r = 1 at its largest delta1
   const double a = std::cos(theta) + 0.5 * p_.ustar, st = std::sin(theta);
-  const double radius = std::hypot(a, st);
-  const double arg = std::clamp((a - 2.0 * force) / radius, -1.0, 1.0);
-  double d2 = std::clamp(0.5 * (std::acos(arg) - std::atan2(st, a)), 0.0, d2_top);
+  const double radius = std::hypot(a, st), phi = std::atan2(st, a);
+  // sin^2(d2 + phi/2) = (1 - cos(2 d2 + phi))/2 = (R - a + 2F*)/(2R), R - a = sin^2 theta/(R + a):
+  // asin of its root where that is well conditioned (small d2), acos of cos(2 d2 + phi) elsewhere.
+  const double sin2 = (st * st / (radius + a) + 2.0 * force) / (2.0 * radius);
+  const double half = sin2 < 0.5 ? std::asin(std::sqrt(sin2))
+                                  : 0.5 * std::acos(std::clamp((a - 2.0 * force) / radius, -1.0, 1.0));
+  double d2 = std::clamp(half - 0.5 * phi, 0.0, d2_top);
   double f = residual(d2);
   for (int it = 0; it < 2 && f != 0.0; ++it) {
     // d/d d2 of the left side: sin(2 d2 + theta) + u*/2 sin(2 d2) > 0 inside the range.

@@ -40,7 +40,8 @@ SWEEP = [
     (10, 30, 10, [28, 31, 35]),
 ]
 YADE_DELTA_Z = [3e-5, 1e-5, 4e-6, 2e-6, 1e-6, 4e-7, 2e-7, 1e-7]  # 2e-6: YADE's writesCapFile.m default
-MUNSAT_TOLS = [1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12]
+# Half decades at the loose end, where the ratios against YADE's coarse levels are decided.
+MUNSAT_TOLS = [1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12]
 REFERENCE_TOL = 1e-13
 
 
@@ -195,11 +196,19 @@ def interpolate_time(points, err):
 
 def speed_ratios(yade_levels, munsat_points):
     """For each YADE level: the cheapest munsat point at equal or better worst error (discrete
-    tolerances: conservative), and munsat's time interpolated at exactly YADE's error."""
+    tolerances: conservative), and munsat's time interpolated at exactly YADE's error.
+    Only tolerances from which on every tighter tolerance also meets YADE's error qualify: at loose
+    tolerances the achieved error of an adaptive integrator is not monotone in the tolerance, and an
+    isolated lucky tolerance would flatter munsat."""
     out = []
+    by_tol = sorted(munsat_points, key=lambda p: p['rel_tol'])  # tightest first
     for lev in yade_levels:
         ey = max(lev['worst_rel_err'])
-        ok = [p for p in munsat_points if p['worst'] <= ey]
+        ok = []
+        for p in by_tol:
+            if p['worst'] > ey:
+                break
+            ok.append(p)
         if not ok:
             continue
         best = min(ok, key=lambda p: p['seconds'])
@@ -346,7 +355,8 @@ def write_md(path, started, elapsed, load_before, exe, args, yade_levels, m1, m2
                      f"{e[1]:.1e} | {e[2]:.1e} | {p['worst']:.1e} |")
     L.append('')
     L.append('## Speed ratio at equal or better accuracy\n')
-    L.append('For each YADE deltaZ, the cheapest munsat tolerance whose worst error is at most YADE\'s:\n')
+    L.append('For each YADE deltaZ, the cheapest munsat tolerance whose worst error is at most YADE\'s, and so is '
+             'the worst error of every tighter tolerance of the sweep (no isolated lucky tolerance):\n')
     L.append('| YADE deltaZ | YADE time | YADE worst | munsat rel_tol | munsat time | munsat worst | ratio (delta1 task) | ratio at exactly equal error (interpolated) | ratio (gap task) |')
     L.append('|---|---|---|---|---|---|---|---|---|')
     for rr in ratios:
@@ -393,9 +403,10 @@ def write_md(path, started, elapsed, load_before, exe, args, yade_levels, m1, m2
              "2e-7, 1.2e-5 at 1e-7, 1.3e-4 at 5e-8, hence the bound's slight excess at 1e-7. The worst errors "
              "over the sweep come from its smallest bridges (u* = 100, 1000: gaps ~1e-3, a few hundred steps "
              "at deltaZ = 2e-6).")
-    L.append("- munsat's achieved error is ~10-25 x rel_tol in V* at loose tolerances (the volume is the "
-             "difference of the meridian integral and the two caps); the chart uses the achieved error, not "
-             "the tolerance.")
+    ratio = [p['worst'] / p['rel_tol'] for p in m1]
+    L.append(f"- munsat's achieved worst error is {min(ratio):.1f}-{max(ratio):.0f} x rel_tol over this sweep "
+             "(largest at tight tolerances; in V* the meridian integral and the two caps cancel); the chart "
+             "uses the achieved error, not the tolerance.")
     with open(path, 'w') as f:
         f.write('\n'.join(L) + '\n')
 

@@ -21,7 +21,8 @@
 namespace munsat::runtime {
 
 // The hot part of a PairBridge for the kernel's bridges at a gap, with the segment used in the
-// previous step (`hint`) so the kernel can prefetch both a few pairs ahead: with a continuous
+// previous step (`hint`) so the kernel can prefetch both (the hot state when the pair pass meets
+// the bridge, its segment when the block is flushed, then the force; engine.cpp): with a continuous
 // radius distribution every pair has its own curve, and the two dependent cache misses
 // (PairBridge, then its segment) dominated the wet step. force() is PairBridge::force_newton
 // (same formula and operation order, bitwise the same value: tested).

@@ -470,7 +470,6 @@ void Engine::force_kernel(const Model& mdl) {
   double* __restrict FC0 = pairs.fcap0.data();  // wet only (empty when dry)
   BridgeHot* __restrict HOT = pairs.hot.data();   // wet only
   Pairs::Out* __restrict OUT = pairs.out.data();
-  const std::int32_t* __restrict PCH = pairs.pchunk.data();
   const std::int32_t* __restrict BOFF = pairs.boff.data();
   const std::int32_t* __restrict BPOS = pairs.bpos.data();
   Pairs::BOut* __restrict BOUT = pairs.bout.data();
@@ -508,6 +507,13 @@ void Engine::force_kernel(const Model& mdl) {
       const std::size_t jend = a1;
       int cnt = 0;
       const auto flush = [&]() {
+        if constexpr (Model::capillary_type::active) {  // bridges at a gap: their curve segment
+          for (int m = 0; m < cnt; ++m)
+            if (blk.kind[m]) {
+              const BridgeHot& hk = HOT[blk.k[m]];
+              __builtin_prefetch(hk.seg + hk.hint);
+            }
+        }
         // the kinematics and history of the kept pairs (gathered for contacts only)
         for (int m = 0; m < cnt; ++m) {
           const std::size_t k = static_cast<std::size_t>(blk.k[m]);
@@ -527,6 +533,24 @@ void Engine::force_kernel(const Model& mdl) {
         }
         if (use_avx2) block_avx2<Model, Diag>(blk, cnt, bc);
         else block_default<Model, Diag>(blk, cnt, bc);
+        if constexpr (Model::capillary_type::active) {
+          // bridges at a gap: central attractive force until the gap reaches d_rupt (kind 2: ruptured)
+          for (int m = 0; m < cnt; ++m)
+            if (blk.kind[m]) {
+              const std::size_t k = static_cast<std::size_t>(blk.k[m]);
+              const double d = std::sqrt(blk.d2[m]), rs = blk.rs[m];
+              BridgeHot& hk = HOT[k];
+              if (hk.ruptured(d - rs)) {
+                pairs.clear_bridge(k);
+                OUT[k] = Pairs::Out{};
+                blk.kind[m] = 2;
+              } else {
+                const double fc = hk.force(d - rs), inv = 1.0 / d;
+                const double lx = blk.lx[m], ly = blk.ly[m], lz = blk.lz[m];
+                blk.gx[m] = -fc * lx * inv; blk.gy[m] = -fc * ly * inv; blk.gz[m] = -fc * lz * inv;  // on j, towards i
+              }
+            }
+        }
         for (int m = 0; m < cnt; ++m) {
           const std::size_t k = static_cast<std::size_t>(blk.k[m]);
           const int i = blk.i[m], j = blk.j[m];
@@ -534,7 +558,8 @@ void Engine::force_kernel(const Model& mdl) {
           FT& A = FTA[i];
           const double lx = blk.lx[m], ly = blk.ly[m], lz = blk.lz[m];
           if constexpr (Model::capillary_type::active) {
-            if (blk.kind[m]) {  // a bridge at a gap: central force from the pair pass
+            if (blk.kind[m] == 2) continue;  // ruptured in this pass
+            if (blk.kind[m]) {  // a bridge at a gap: its central force
               const double fx = blk.gx[m], fy = blk.gy[m], fz = blk.gz[m];
               A.fx -= fx; A.fy -= fy; A.fz -= fz;
               if (!boundary) {
@@ -609,18 +634,6 @@ void Engine::force_kernel(const Model& mdl) {
       const KPos Pi = KP[i];
       const std::size_t kb = static_cast<std::size_t>(IOFF[i]), ke = static_cast<std::size_t>(IOFF[i + 1]);
       for (std::size_t k = kb; k < ke; ++k) {
-        if constexpr (Model::capillary_type::active) {
-          // bridges at a gap (bridged, not touching in the last step): prefetch the hot state 16
-          // pairs ahead and, 8 pairs ahead, the curve segment it used in the last step
-          const std::size_t kend = static_cast<std::size_t>(PCH[ch + 1]), kp = k + 16, kq = k + 8;
-          // (one rarely taken branch each: bit operations, not && on the unpredictable flags)
-          if ((kp < kend) & (bridge[kp < kend ? kp : k] > touch[kp < kend ? kp : k])) {
-            __builtin_prefetch(&HOT[kp]);
-            __builtin_prefetch(reinterpret_cast<const char*>(&HOT[kp]) + 64);
-          }
-          if ((kq < kend) & (bridge[kq < kend ? kq : k] > touch[kq < kend ? kq : k]))
-            __builtin_prefetch(HOT[kq].seg + HOT[kq].hint);
-        }
         const Pairs::JS jk = JSA[k];
         const int j = jk.j;
         const KPos Pj = KP[j];
@@ -657,18 +670,12 @@ void Engine::force_kernel(const Model& mdl) {
             pairs.set_bridge(k, mdl.capillary.lookup->pair(ri, rj), mdl.capillary.lookup->scene().surface_tension);
           }
           if (!tnow & br) {
-            // a bridge at a gap: central attractive force until the gap reaches d_rupt
-            const double d = std::sqrt(d2);
-            BridgeHot& hk = HOT[k];
-            if (hk.ruptured(d - rs)) {
-              pairs.clear_bridge(k);
-              OUT[k] = Pairs::Out{};
-            } else {
-              const double fc = hk.force(d - rs), inv = 1.0 / d;
-              blk.kind[m] = 1;
-              blk.gx[m] = -fc * lx * inv; blk.gy[m] = -fc * ly * inv; blk.gz[m] = -fc * lz * inv;  // on j, towards i
-              if (++cnt == kBlock) flush();
-            }
+            // a bridge at a gap: evaluated at the block's flush (rupture test and force), by
+            // which time its hot state, prefetched now, has arrived
+            __builtin_prefetch(&HOT[k]);
+            __builtin_prefetch(reinterpret_cast<const char*>(&HOT[k]) + 64);
+            blk.kind[m] = 1;
+            if (++cnt == kBlock) flush();
             continue;
           }
         }

@@ -444,6 +444,85 @@ template <class Model, bool Diag>
 void block_avx2(Block& b, int cnt, const BlockConsts& c) { block_body<Model, Diag>(b, cnt, c); }
 inline bool cpu_avx2() { return false; }
 #endif
+
+// The integrator over a tile of up to kTile spheres (structure of arrays in, the same per-sphere
+// operations as before, so bitwise the same; vectorised, AVX2 without FMA where available).
+constexpr int kTile = 64;
+struct IntegConsts {
+  double dtl, damp, hdt;
+  double i00, i01, i02, i10, i11, i12, i20, i21, i22;
+  double n00, n01, n02, n10, n11, n12, n20, n21, n22;
+};
+struct alignas(64) Tile {
+  alignas(64) double f[3][kTile], t[3][kTile];
+  alignas(64) double d2[kTile];
+};
+inline double sgn_(double x) { return static_cast<double>((x > 0.0) - (x < 0.0)); }
+inline __attribute__((always_inline)) void tile_body(Tile& tl, int cnt, const IntegConsts& c,
+    double* __restrict v0, double* __restrict v1, double* __restrict v2,
+    double* __restrict w0, double* __restrict w1, double* __restrict w2,
+    double* __restrict s0p, double* __restrict s1p, double* __restrict s2p,
+    const double* __restrict r0, const double* __restrict r1, const double* __restrict r2,
+    double* __restrict q0, double* __restrict q1, double* __restrict q2, double* __restrict q3,
+    const double* __restrict IM, const double* __restrict II) {
+  const double dtl = c.dtl, damp = c.damp, hdt = c.hdt;
+  const double i00 = c.i00, i01 = c.i01, i02 = c.i02, i10 = c.i10, i11 = c.i11, i12 = c.i12, i20 = c.i20,
+               i21 = c.i21, i22 = c.i22;
+  const double n00 = c.n00, n01 = c.n01, n02 = c.n02, n10 = c.n10, n11 = c.n11, n12 = c.n12, n20 = c.n20,
+               n21 = c.n21, n22 = c.n22;
+  double* __restrict V[3] = {v0, v1, v2};
+  double* __restrict W[3] = {w0, w1, w2};
+#pragma omp simd
+  for (int i = 0; i < cnt; ++i) {
+    double vv[3], ww[3];
+    const double im = IM[i], ii = II[i];
+    for (int d = 0; d < 3; ++d) {
+      const double f = tl.f[d][i];
+      double a = f * im;
+      const double v = V[d][i];
+      a *= 1.0 - damp * sgn_(f * (v + hdt * a));
+      vv[d] = v + dtl * a;
+      V[d][i] = vv[d];
+      const double t = tl.t[d][i];
+      double al = t * ii;
+      const double w = W[d][i];
+      al *= 1.0 - damp * sgn_(t * (w + hdt * al));
+      ww[d] = w + dtl * al;
+      W[d][i] = ww[d];
+    }
+    const double s0 = s0p[i] + i00 * vv[0] + i01 * vv[1] + i02 * vv[2];
+    const double s1 = s1p[i] + i10 * vv[0] + i11 * vv[1] + i12 * vv[2];
+    const double s2 = s2p[i] + i20 * vv[0] + i21 * vv[1] + i22 * vv[2];
+    s0p[i] = s0; s1p[i] = s1; s2p[i] = s2;
+    const double d0 = s0 - r0[i], d1 = s1 - r1[i], d2_ = s2 - r2[i];
+    const double x0 = n00 * d0 + n01 * d1 + n02 * d2_, x1 = n10 * d0 + n11 * d1 + n12 * d2_,
+                 x2 = n20 * d0 + n21 * d1 + n22 * d2_;
+    tl.d2[i] = x0 * x0 + x1 * x1 + x2 * x2;
+    // orientation (not used by the force law, kept for output/restart): first-order quaternion
+    // update q += dt/2 (0, w) q, renormalised by one Newton step of 1/sqrt (|q| stays 1 to O(dt^4 w^4))
+    const double aw = q0[i], ax = q1[i], ay = q2[i], az = q3[i];
+    const double bx = hdt * ww[0], by = hdt * ww[1], bz = hdt * ww[2];
+    const double qw = aw - bx * ax - by * ay - bz * az;
+    const double qx = ax + bx * aw + by * az - bz * ay;
+    const double qy = ay - bx * az + by * aw + bz * ax;
+    const double qz = az + bx * ay - by * ax + bz * aw;
+    const double qn = 0.5 * (3.0 - (qw * qw + qx * qx + qy * qy + qz * qz));
+    q0[i] = qw * qn; q1[i] = qx * qn; q2[i] = qy * qn; q3[i] = qz * qn;
+  }
+}
+#define MUNSAT_TILE_ARGS Tile& tl, int cnt, const IntegConsts& c, double* v0, double* v1, double* v2, \
+    double* w0, double* w1, double* w2, double* s0p, double* s1p, double* s2p, const double* r0, \
+    const double* r1, const double* r2, double* q0, double* q1, double* q2, double* q3, const double* IM, \
+    const double* II
+#define MUNSAT_TILE_CALL tl, cnt, c, v0, v1, v2, w0, w1, w2, s0p, s1p, s2p, r0, r1, r2, q0, q1, q2, q3, IM, II
+void tile_default(MUNSAT_TILE_ARGS) { tile_body(MUNSAT_TILE_CALL); }
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+__attribute__((target("avx2"))) void tile_avx2(MUNSAT_TILE_ARGS) { tile_body(MUNSAT_TILE_CALL); }
+#else
+void tile_avx2(MUNSAT_TILE_ARGS) { tile_body(MUNSAT_TILE_CALL); }
+#endif
+#undef MUNSAT_TILE_ARGS
+#undef MUNSAT_TILE_CALL
 }  // namespace
 
 template <class Model, bool Stress, bool Diag>
@@ -800,58 +879,44 @@ void Engine::integrate() {
   const FT* __restrict FTA = ft_.data();
   const std::int32_t* __restrict BOFF = pairs.boff.data();
   const Pairs::BOut* __restrict BOUT = pairs.bout.data();
+  const IntegConsts ic{dtl, damp, hdt, i00, i01, i02, i10, i11, i12, i20, i21, i22,
+                       n00, n01, n02, n10, n11, n12, n20, n21, n22};
+  const bool use_avx2 = cpu_avx2();
+  const std::size_t ntile = (n + kTile - 1) / kTile;
   double maxd2 = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : maxd2) if (n > 1000)
-  for (std::size_t i = 0; i < n; ++i) {
-    double vv[3], ww[3], ff[3], tt[3];
-    if (fst == 0) {
-      for (int d = 0; d < 3; ++d) { ff[d] = F[d][i]; tt[d] = T[d][i]; }
-    } else {
-      FT A = FTA[i];
-      if (fst == 1)
-        for (std::int32_t e = BOFF[i]; e < BOFF[i + 1]; ++e) {
-          const Pairs::BOut& o = BOUT[e];
-          A.fx += o.fx; A.fy += o.fy; A.fz += o.fz;
-          A.tx -= o.tx; A.ty -= o.ty; A.tz -= o.tz;
+#pragma omp parallel if (n > 1000)
+  {
+    Tile tl;  // per thread
+#pragma omp for schedule(static) reduction(max : maxd2)
+    for (std::size_t tb = 0; tb < ntile; ++tb) {
+      const std::size_t i0 = tb * kTile, i1 = std::min(n, i0 + kTile);
+      const int cnt = static_cast<int>(i1 - i0);
+      for (std::size_t i = i0; i < i1; ++i) {
+        const std::size_t m = i - i0;
+        if (fst == 0) {
+          for (int d = 0; d < 3; ++d) { tl.f[d][m] = F[d][i]; tl.t[d][m] = T[d][i]; }
+        } else {
+          FT A = FTA[i];
+          if (fst == 1)
+            for (std::int32_t e = BOFF[i]; e < BOFF[i + 1]; ++e) {
+              const Pairs::BOut& o = BOUT[e];
+              A.fx += o.fx; A.fy += o.fy; A.fz += o.fz;
+              A.tx -= o.tx; A.ty -= o.ty; A.tz -= o.tz;
+            }
+          tl.f[0][m] = A.fx; tl.f[1][m] = A.fy; tl.f[2][m] = A.fz;
+          tl.t[0][m] = A.tx; tl.t[1][m] = A.ty; tl.t[2][m] = A.tz;
         }
-      ff[0] = A.fx; ff[1] = A.fy; ff[2] = A.fz;
-      tt[0] = A.tx; tt[1] = A.ty; tt[2] = A.tz;
+      }
+      (use_avx2 ? tile_avx2 : tile_default)(tl, cnt, ic, V[0] + i0, V[1] + i0, V[2] + i0, W[0] + i0, W[1] + i0,
+                                            W[2] + i0, S[0] + i0, S[1] + i0, S[2] + i0, R[0] + i0, R[1] + i0,
+                                            R[2] + i0, Q[0] + i0, Q[1] + i0, Q[2] + i0, Q[3] + i0, IM + i0, II + i0);
+      for (std::size_t i = i0; i < i1; ++i) {
+        const std::size_t m = i - i0;
+        KP[i] = {S[0][i], S[1][i], S[2][i], RR[i]};
+        KV[i] = {V[0][i], V[1][i], V[2][i], 0.0, W[0][i], W[1][i], W[2][i], 0.0};
+        maxd2 = std::max(maxd2, tl.d2[m]);
+      }
     }
-    const double im = IM[i], ii = II[i];
-    for (int d = 0; d < 3; ++d) {
-      const double f = ff[d];
-      double a = f * im;
-      const double v = V[d][i];
-      a *= 1.0 - damp * sgn(f * (v + hdt * a));
-      vv[d] = v + dtl * a;
-      V[d][i] = vv[d];
-      const double t = tt[d];
-      double al = t * ii;
-      const double w = W[d][i];
-      al *= 1.0 - damp * sgn(t * (w + hdt * al));
-      ww[d] = w + dtl * al;
-      W[d][i] = ww[d];
-    }
-    const double s0 = S[0][i] + i00 * vv[0] + i01 * vv[1] + i02 * vv[2];
-    const double s1 = S[1][i] + i10 * vv[0] + i11 * vv[1] + i12 * vv[2];
-    const double s2 = S[2][i] + i20 * vv[0] + i21 * vv[1] + i22 * vv[2];
-    S[0][i] = s0; S[1][i] = s1; S[2][i] = s2;
-    KP[i] = {s0, s1, s2, RR[i]};
-    KV[i] = {vv[0], vv[1], vv[2], 0.0, ww[0], ww[1], ww[2], 0.0};
-    const double d0 = s0 - R[0][i], d1 = s1 - R[1][i], d2_ = s2 - R[2][i];
-    const double x0 = n00 * d0 + n01 * d1 + n02 * d2_, x1 = n10 * d0 + n11 * d1 + n12 * d2_,
-                 x2 = n20 * d0 + n21 * d1 + n22 * d2_;
-    maxd2 = std::max(maxd2, x0 * x0 + x1 * x1 + x2 * x2);
-    // orientation (not used by the force law, kept for output/restart): first-order quaternion
-    // update q += dt/2 (0, w) q, renormalised by one Newton step of 1/sqrt (|q| stays 1 to O(dt^4 w^4))
-    const double aw = Q[0][i], ax = Q[1][i], ay = Q[2][i], az = Q[3][i];
-    const double bx = hdt * ww[0], by = hdt * ww[1], bz = hdt * ww[2];
-    const double qw = aw - bx * ax - by * ay - bz * az;
-    const double qx = ax + bx * aw + by * az - bz * ay;
-    const double qy = ay - bx * az + by * aw + bz * ax;
-    const double qz = az + bx * ay - by * ax + bz * aw;
-    const double qn = 0.5 * (3.0 - (qw * qw + qx * qx + qy * qy + qz * qz));
-    Q[0][i] = qw * qn; Q[1][i] = qx * qn; Q[2][i] = qy * qn; Q[3][i] = qz * qn;
   }
   H = Hn;
   kin_valid_ = true;

@@ -8,7 +8,7 @@ rotated to each bridge's axis) and by Eq. 5 (sum of bridge forces times the brid
 with the tabulated mu_Ssw, mu_Gamma and with their closed forms from the interpolated filling
 angles; plus S_r, the bridge count, p and q of sigma_cap, Sigma and Bishop's term.
 
-  python3 bench/wet/wet_identity_check.py [--munsat build-wet2/runtime/munsat-run]
+  python3 bench/wet/wet_identity_check.py [--munsat ${MUNSAT_BUILD_DIR:-build}/runtime/munsat-run]
       [--packing /tmp/munsat_wet_bench/packing.txt] [--table out/water_glass.h5] [--steps 1000] [--every 100]
 Writes bench/results/wet_identity_check.md.
 """
@@ -25,7 +25,8 @@ GAMMA = 0.073
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--munsat", default=os.path.join(ROOT, "build-wet2", "runtime", "munsat-run"))
+    ap.add_argument("--munsat", default=os.path.join(os.environ.get("MUNSAT_BUILD_DIR", os.path.join(ROOT, "build")),
+                                                     "runtime", "munsat-run"))
     ap.add_argument("--packing", default="/tmp/munsat_wet_bench/packing.txt")
     ap.add_argument("--table", default=os.path.join(ROOT, "out", "water_glass.h5"))
     ap.add_argument("--ustar", type=float, default=20.0)
@@ -55,7 +56,8 @@ def main():
         o.write("# Eq. 4 vs Eq. 5 on the wet benchmark scene (issue 5)\n\n")
         o.write(f"`python3 bench/wet/wet_identity_check.py --steps {a.steps} --every {a.every}`: "
                 f"{len(radii)} spheres, u_c = {u_c:.6g} Pa (u* = {a.ustar:g} at the mean radius), theta = 0, "
-                f"table {os.path.relpath(a.table, ROOT)}, R = 1 shear at 20 1/s, {len(rows)} output rows.\n\n")
+                f"table {os.path.relpath(a.table, ROOT)}, munsat-run {os.path.relpath(a.munsat, ROOT)}, "
+                f"R = 1 shear at 20 1/s, {len(rows)} output rows.\n\n")
         o.write(f"Worst relative difference ||Eq.4 - Eq.5||_F / ||Eq.5||_F over the rows: **{worst:.3g}** with the "
                 f"tabulated tensors, **{worst_c:.3g}** with mu_Ssw, mu_Gamma in closed form from the interpolated "
                 f"filling angles (mu_Vw = V* and mu_Saw stay interpolated; target 1e-6).\n\n")

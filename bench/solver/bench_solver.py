@@ -43,6 +43,10 @@ YADE_DELTA_Z = [3e-5, 1e-5, 4e-6, 2e-6, 1e-6, 4e-7, 2e-7, 1e-7]  # 2e-6: YADE's 
 # Half decades at the loose end, where the ratios against YADE's coarse levels are decided.
 MUNSAT_TOLS = [1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12]
 REFERENCE_TOL = 1e-13
+# Both sides are timed in CPU time of their own process (YADE: time.process_time around each call,
+# in this single-threaded Python process; munsat: CLOCK_PROCESS_CPUTIME_ID in time_solver), so that
+# the other jobs of a shared machine, which preempt one side or the other, do not enter the ratios.
+CLOCK = 'cpu'
 
 
 def load_yade():
@@ -71,9 +75,9 @@ def run_yade(solve_uc, levels):
         for (r, theta, ustar, d1s) in SWEEP:
             best, sol, spent = math.inf, None, 0.0
             for rep in range(3):  # best of 3 calls, fewer when one call is long (> 2 s spent)
-                t0 = time.perf_counter()
+                t0 = time.process_time()  # CPU time of this process, as time_solver's (CLOCK)
                 sol = solve_uc(theta, r, ustar, numpy.array(d1s, dtype=float), dz, 0)
-                dt = time.perf_counter() - t0
+                dt = time.process_time() - t0
                 best, spent = min(best, dt), spent + dt
                 if spent > 2.0:
                     break
@@ -103,7 +107,8 @@ def run_munsat(exe, yade_levels, tols, min_seconds):
         gaps = [row['gap'] for lev in yade_levels for row in lev['rows']
                 if (row['r'], row['theta_deg'], row['ustar']) == (r, theta, ustar)]
         fams.append(dict(r=r, theta_deg=theta, ustar=ustar, delta1_deg=d1s, query_gaps=gaps))
-    spec = dict(tolerances=tols, reference_tol=REFERENCE_TOL, min_seconds=min_seconds, trials=3, families=fams)
+    spec = dict(tolerances=tols, reference_tol=REFERENCE_TOL, min_seconds=min_seconds, trials=3, clock=CLOCK,
+                families=fams)
     with tempfile.NamedTemporaryFile('w', suffix='.json', delete=False) as f:
         json.dump(spec, f)
         path = f.name
@@ -328,8 +333,9 @@ def write_md(path, started, elapsed, load_before, exe, args, yade_levels, m1, m2
              '`time_solver` built (target of bench/solver/CMakeLists.txt):\n')
     L.append(f'    {cmd}\n')
     la = os.getloadavg()
-    L.append(f'Load average after the run: {la[0]:.2f} (other engineers share the 2 cores; munsat runs last, '
-             'so a rise during the run slows munsat, not YADE: the ratios are then conservative).\n')
+    L.append(f'Load average after the run: {la[0]:.2f} (other engineers share the 2 cores; the times are CPU '
+             'times, but a busy machine still slows whichever side is running through contention for the '
+             'cores and caches; munsat runs last).\n')
     L.append(f'![chart](solver_speed_accuracy.png)\n')
     L.append(f'Sweep: {n} bridges on the stable branch, {len(SWEEP)} curves (r, theta, u*) = ' +
              ', '.join(f'({r}, {t}, {u})' for r, t, u, _ in SWEEP) + ', three filling angles each. '
@@ -341,7 +347,9 @@ def write_md(path, started, elapsed, load_before, exe, args, yade_levels, m1, m2
              'munsat "delta1" is the same task (`BridgeSolver::solve_delta1`); munsat "gap" is the table\'s task '
              '(`BridgeFamily::stable_at_gap` at the reference gaps, plus the family set-up, which locates the '
              'rupture, divided by the 3 bridges per curve of this sweep: pessimistic, a table curve has dozens). '
-             'munsat times are in-process (best of 3 runs of >= 0.3 s); YADE cheap levels best of 3 calls.\n')
+             'munsat times are in-process (best of 3 runs of >= 0.3 s); YADE cheap levels best of 3 calls. '
+             'Both are process CPU times (YADE: time.process_time around each call; munsat: '
+             'CLOCK_PROCESS_CPUTIME_ID), so that other jobs preempting either side do not count.\n')
     L.append('| solver | task | parameter | time per bridge | err d* | err V* | err F* | worst |')
     L.append('|---|---|---|---|---|---|---|---|')
     for lev in yade_levels:

@@ -3,7 +3,7 @@
 //
 //   time_solver INPUT.json > OUTPUT.json
 //
-// INPUT: {"tolerances": [1e-4, ...], "reference_tol": 1e-13, "min_seconds": 0.3, "trials": 3,
+// INPUT: {"tolerances": [1e-4, ...], "reference_tol": 1e-13, "min_seconds": 0.3, "trials": 3, "clock": "cpu",
 //         "families": [{"r":, "theta_deg":, "ustar":, "delta1_deg": [...], "query_gaps": [...]}]}
 // For each tolerance, two tasks on the same bridges:
 //  - "delta1" mode (the task of YADE's solveLiqBridge): BridgeSolver::solve_delta1 at each delta1;
@@ -18,12 +18,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "tablegen/bridge_family.hpp"
@@ -47,7 +49,17 @@ struct Family {
   std::vector<double> query_gaps;
 };
 
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+// The clock: "cpu" (this process's CPU time, CLOCK_PROCESS_CPUTIME_ID: what the bench uses on both
+// sides, so that other jobs on a shared machine do not count) or "wall" (steady_clock).
+bool g_cpu_clock = false;
+double now_seconds() {
+  if (g_cpu_clock) {
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+  }
+  return std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
+}
 
 // Best of `trials` of the per-call time of `pass` (which performs `calls` calls), each trial
 // repeating `pass` until min_seconds have elapsed.
@@ -57,12 +69,12 @@ double time_per_call(Pass&& pass, std::size_t calls, double min_seconds, int tri
   double best = std::numeric_limits<double>::infinity();
   for (int t = 0; t < trials; ++t) {
     long reps = 0;
-    const auto t0 = Clock::now();
+    const double t0 = now_seconds();
     double elapsed = 0.0;
     do {
       pass();
       ++reps;
-      elapsed = seconds_since(t0);
+      elapsed = now_seconds() - t0;
     } while (elapsed < min_seconds);
     best = std::min(best, elapsed / (static_cast<double>(reps) * static_cast<double>(calls)));
   }
@@ -94,6 +106,7 @@ int main(int argc, char** argv) {
   const double ref_tol = input.at("reference_tol").get<double>();
   const double min_seconds = input.value("min_seconds", 0.3);
   const int trials = input.value("trials", 3);
+  g_cpu_clock = input.value("clock", std::string("wall")) == "cpu";
 
   std::vector<Family> families;
   for (const json& f : input.at("families")) {

@@ -134,6 +134,19 @@ def machine_state():
     return cpu, load
 
 
+def munsat_variant():
+    """Which variant of munsat-run's contact-law block runs here (chosen at run time from the CPU;
+    MUNSAT_NO_AVX2=1 forces the portable one; both give bitwise the same results)."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            flags = next((l for l in f if l.startswith("flags")), "").split()
+    except Exception:
+        flags = []
+    if "avx2" in flags and os.environ.get("MUNSAT_NO_AVX2", "0") in ("", "0"):
+        return "AVX2 (no FMA)"
+    return "SSE2"
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--munsat", default=os.path.join(ROOT, "build-dem", "runtime", "munsat-run"),
@@ -150,6 +163,7 @@ def main():
     ap.add_argument("--results", default=os.path.join(ROOT, "bench", "results"))
     a = ap.parse_args()
     os.makedirs(a.work, exist_ok=True)
+    _, load0 = machine_state()
     threads = [int(t) for t in a.threads.split(",")]
     skip = set(s for s in a.skip.split(",") if s)
     packing = os.path.join(a.work, "packing.txt")
@@ -274,7 +288,9 @@ def main():
             m1, m2 = by.get((code, 1)), by.get((code, 2))
             if m1 and m2:
                 f.write(f"- {code}: speed-up 2 / 1 threads = {m1['wall_s'] / m2['wall_s']:.2f}\n")
-        f.write(f"\nOMP_WAIT_POLICY={a.omp_wait_policy} for munsat-run and YADE; best of {a.repeat} runs per configuration.\n")
+        f.write(f"\nOMP_WAIT_POLICY={a.omp_wait_policy} for munsat-run and YADE; best of {a.repeat} runs per configuration; "
+                f"load average at the start {' '.join(load0)}; munsat-run's contact-law block ran its {munsat_variant()} "
+                "variant (chosen at run time from the CPU, default portable build).\n")
         f.write("\nNotes: LIGGGHTS's hooke/stiffness k_n is one constant (E * mean radius), munsat-run and YADE use "
                 "2 E R1 R2/(R1 + R2) per pair (+-5 % radii). LIGGGHTS has no Cundall damping (gamma_n = gamma_t = 0 here). "
                 "Raw logs are in the work directory.\n")

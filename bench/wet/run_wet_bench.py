@@ -119,6 +119,7 @@ def main():
     ap.add_argument("--results", default=os.path.join(ROOT, "bench", "results"))
     a = ap.parse_args()
     os.makedirs(a.work, exist_ok=True)
+    _, load0 = dem.machine_state()
     threads = [int(t) for t in a.threads.split(",")]
     skip = set(s for s in a.skip.split(",") if s)
     command = "python3 bench/wet/run_wet_bench.py " + " ".join(sys.argv[1:])
@@ -310,7 +311,8 @@ def main():
                 "viscous part is on. YADE's capillary law runs its bridge update serially (only the force "
                 "application loop is OpenMP). Own contact counts: touching pairs at the end (YADE, munsat-run), "
                 "LIGGGHTS's contact/atom sum / 2 (includes its contact_distance_factor neighbours when wet). "
-                f"Raw logs in {a.work}.\n")
+                f"Raw logs in {a.work}. Load average at the start {' '.join(load0)}; munsat-run's contact-law block "
+                f"ran its {dem.munsat_variant()} variant (chosen at run time from the CPU, default portable build).\n")
     print(open(md).read())
 
 

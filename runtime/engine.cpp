@@ -744,11 +744,13 @@ void Engine::force_kernel(const Model& mdl) {
         }
         if constexpr (Model::capillary_type::active) {
           // (the flags combined with bit operations: each branch below is rarely taken)
-          const bool br = bridge[k] != 0;
-          if (tnow & !br & mdl.capillary.form_on_contact) {
+          // one small integer, so that no branch depends on the touching test alone (2 touching
+          // without a bridge: form one; 1 a bridge at a gap; 0 and 3 need nothing here)
+          const int code = 2 * static_cast<int>(tnow) + static_cast<int>(bridge[k] != 0);
+          if (code == 2 && mdl.capillary.form_on_contact) {
             pairs.set_bridge(k, mdl.capillary.lookup->pair(ri, rj), mdl.capillary.lookup->scene().surface_tension);
           }
-          if (!tnow & br) {
+          if (code == 1) {
             // a bridge at a gap: evaluated at the block's flush (rupture test and force), by
             // which time its hot state, prefetched now, has arrived
             __builtin_prefetch(&HOT[k]);

@@ -131,13 +131,24 @@ double BridgeSolver::delta2_from_force(double force) const {
 
 BridgeProperties BridgeSolver::solve_delta1(double delta1_rad) const { return solve(delta1_rad).properties; }
 
-BridgeSolution BridgeSolver::solve(double delta1_rad) const {
+// Everything about one bridge that precedes the meridian integration (explicit in delta1).
+struct BridgeSolver::Setup {
+  double d1 = 0.0, d2 = 0.0, force = 0.0, psi0 = 0.0, psi1 = 0.0, neck = 0.0;
+  double s0[2]{}, s1[2]{}, q0[6]{}, q1[6]{};  // end integrands (tolerances, family derivatives)
+  MeridianSegment segment;
+};
+
+void BridgeSolver::check_delta1(double delta1_rad, const char* where) const {
   if (!(delta1_rad > 0.0 && delta1_rad <= max_delta1_ * (1.0 + 1e-14))) {
     throw InputError("delta1", number(delta1_rad / kDegree),
-                     fmt::format("allowed 0 < delta1 <= {} deg for r = {}, theta = {} deg, ustar = {} "
+                     fmt::format("{}allowed 0 < delta1 <= {} deg for r = {}, theta = {} deg, ustar = {} "
                                  "(the meridian must stay a graph: psi in (-90, 90) deg, psi0 < psi1)",
-                                 max_delta1_ / kDegree, p_.r, p_.theta_deg, p_.ustar));
+                                 where, max_delta1_ / kDegree, p_.r, p_.theta_deg, p_.ustar));
   }
+}
+
+BridgeSolver::Setup BridgeSolver::setup(double delta1_rad) const {
+  Setup st;
   const double d1 = std::min(delta1_rad, max_delta1_);
   const double r = p_.r, u = p_.ustar;
   const double theta = p_.theta_deg * kDegree;
@@ -150,34 +161,84 @@ BridgeSolution BridgeSolver::solve(double delta1_rad) const {
   const double rho0 = radius1 * std::sin(d1);
   const double rho1 = std::sin(d2);
   const bool crosses_neck = psi0 < 0.0 && psi1 > 0.0;
-  const double neck = crosses_neck ? 2.0 * force / (1.0 + std::sqrt(1.0 + 2.0 * u * force))  // (sqrt(1+2u*F*)-1)/u*
-                                   : std::min(rho0, rho1);
+  st.neck = crosses_neck ? 2.0 * force / (1.0 + std::sqrt(1.0 + 2.0 * u * force))  // (sqrt(1+2u*F*)-1)/u*
+                         : std::min(rho0, rho1);
+  st.d1 = d1;
+  st.d2 = d2;
+  st.force = force;
+  st.psi0 = psi0;
+  st.psi1 = psi1;
 
   // Absolute tolerances from the magnitudes of each integral (mean of the end integrands times the
   // psi interval): all integrands are positive, so relative control takes over as they grow.
   // (The end integrands are also the end-point terms of the derivatives along the family below.)
+  MeridianIntegrator::state_rates(psi0, rho0, u, st.s0);
+  MeridianIntegrator::state_rates(psi1, rho1, u, st.s1);
+  MeridianIntegrator::quadrature_rates(psi0, rho0, u, st.q0);
+  MeridianIntegrator::quadrature_rates(psi1, rho1, u, st.q1);
+  st.segment.psi0 = psi0;
+  st.segment.psi1 = psi1;
+  st.segment.force = force;
+  const double span = 0.5 * (psi1 - psi0);
+  st.segment.integral_scale[0] = std::max((st.s0[0] + st.s1[0]) * span, 1e-300);
+  for (int k = 0; k < 6; ++k) st.segment.integral_scale[k + 1] = std::max((st.q0[k] + st.q1[k]) * span, 1e-300);
+  return st;
+}
+
+BridgeSolution BridgeSolver::solve(double delta1_rad) const {
+  check_delta1(delta1_rad, "");
+  const Setup st = setup(delta1_rad);
   MeridianTolerances tol;
   tol.rel_tol = acc_.rel_tol;
-  double s0[2], s1[2], q0[6], q1[6];
-  MeridianIntegrator::state_rates(psi0, rho0, u, s0);
-  MeridianIntegrator::state_rates(psi1, rho1, u, s1);
-  MeridianIntegrator::quadrature_rates(psi0, rho0, u, q0);
-  MeridianIntegrator::quadrature_rates(psi1, rho1, u, q1);
-  {
-    const double span = 0.5 * (psi1 - psi0);
-    tol.integral_scale[0] = std::max((s0[0] + s1[0]) * span, 1e-300);
-    for (int k = 0; k < 6; ++k) tol.integral_scale[k + 1] = std::max((q0[k] + q1[k]) * span, 1e-300);
-  }
-  const MeridianIntegrals m = work_->integrator.integrate(psi0, psi1, force, u, tol);
+  tol.integral_scale = st.segment.integral_scale;
+  const MeridianIntegrals m = work_->integrator.integrate(st.psi0, st.psi1, st.force, p_.ustar, tol);
   ++solve_count_;
+  return finish(st, m);
+}
+
+std::vector<BridgeSolution> BridgeSolver::solve_batch(std::span<const double> delta1s_rad) const {
+  if (delta1s_rad.empty()) return {};
+  for (std::size_t k = 0; k < delta1s_rad.size(); ++k)
+    check_delta1(delta1s_rad[k], fmt::format("entry {} of {} of the batch: ", k, delta1s_rad.size()).c_str());
+  std::vector<Setup> setups;
+  setups.reserve(delta1s_rad.size());
+  std::vector<MeridianSegment> segments;
+  segments.reserve(delta1s_rad.size());
+  for (double d1 : delta1s_rad) {
+    setups.push_back(setup(d1));
+    segments.push_back(setups.back().segment);
+  }
+  std::vector<MeridianIntegrals> m(segments.size());
+  work_->integrator.integrate_batch(segments, p_.ustar, acc_.rel_tol, m);
+  solve_count_ += static_cast<long>(segments.size());
+  std::vector<BridgeSolution> out;
+  out.reserve(segments.size());
+  for (std::size_t k = 0; k < segments.size(); ++k) out.push_back(finish(setups[k], m[k]));
+  return out;
+}
+
+std::vector<BridgeProperties> BridgeSolver::solve_delta1_batch(std::span<const double> delta1s_rad) const {
+  std::vector<BridgeProperties> out;
+  out.reserve(delta1s_rad.size());
+  for (const BridgeSolution& s : solve_batch(delta1s_rad)) out.push_back(s.properties);
+  return out;
+}
+
+BridgeSolution BridgeSolver::finish(const Setup& st, const MeridianIntegrals& m) const {
+  const double r = p_.r, u = p_.ustar;
+  const double theta = p_.theta_deg * kDegree;
+  const double radius1 = 1.0 / r;
+  const double d1 = st.d1, d2 = st.d2, force = st.force;
+  const double* s0 = st.s0;
+  const double* s1 = st.s1;
+  const double* q0 = st.q0;
+  const double* q1 = st.q1;
 
   BridgeSolution out;
   out.delta1_rad = d1;
   out.delta2_rad = d2;
   out.axial_length = m.axial_length;
   out.steps = m.steps;
-  const double force_end = m.rho_end * std::cos(psi1) + 0.5 * u * m.rho_end * m.rho_end;
-  out.first_integral_drift = std::fabs(force_end - force) / force;
 
   BridgeProperties& b = out.properties;
   b.r = r;
@@ -193,7 +254,7 @@ BridgeSolution BridgeSolver::solve(double delta1_rad) const {
   b.area = m.area;
   const double wetted_area = 2.0 * pi * (radius1 * radius1 * om1 + om2);  // S_sw
   b.energy = b.area + u * b.volume - std::cos(theta) * wetted_area;
-  b.neck_radius = neck;
+  b.neck_radius = st.neck;
 
   // Eq. 4 tensors, [axial, transverse] (bridge-math.md).
   b.mu_Vw = {b.volume, b.volume};

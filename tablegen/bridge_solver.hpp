@@ -23,10 +23,14 @@
 // const solve methods mutate internal scratch state: use one BridgeSolver per thread (or per
 // curve); never call one object from two threads at once. Objects are movable, not copyable.
 #include <memory>
+#include <span>
+#include <vector>
 
 #include "common/bridge_properties.hpp"
 
 namespace munsat::tablegen {
+
+struct MeridianIntegrals;  // tablegen/meridian_integrator.hpp
 
 // The family parameters: fixed for one (r, theta, u*) curve.
 struct BridgeParameters {
@@ -66,9 +70,6 @@ struct BridgeSolution {
   double dvolume_ddelta1 = 0.0;     // d V*/d delta1
   double dforce_ddelta1 = 0.0;      // d F*/d delta1
   double ddelta2_ddelta1 = 0.0;     // d delta2/d delta1
-  // |F*(rho_end, psi1) - F*| / F*: rho comes from the first integral, so this is rounding-level by
-  // construction (a consistency check of the closed form for rho and of delta2, not of CVODES).
-  double first_integral_drift = 0.0;
   long steps = 0;                     // CVODES steps
 };
 
@@ -84,6 +85,14 @@ class BridgeSolver {
   // delta1 (outside (0, max_delta1()]), std::runtime_error if CVODES fails.
   BridgeProperties solve_delta1(double delta1_rad) const;
   BridgeSolution solve(double delta1_rad) const;
+  // A curve of bridges (YADE's solveLaplace_uc task: one (r, theta, u*), a list of filling angles)
+  // in ONE CVODES integration (MeridianIntegrator::integrate_batch: each meridian on its own psi
+  // interval mapped to a common t in [0, 1], the error test applied to every bridge separately), so
+  // CVODES's per-step cost is shared by the list. Same records as solve()/solve_delta1() at each
+  // delta1, in the order given (steps: the batch's step count). All delta1s are checked before any
+  // integration: an inadmissible one throws munsat::InputError naming its value and its index.
+  std::vector<BridgeSolution> solve_batch(std::span<const double> delta1s_rad) const;
+  std::vector<BridgeProperties> solve_delta1_batch(std::span<const double> delta1s_rad) const;
   // Largest admissible delta1 (rad) for this (r, theta, u*) (see the header comment).
   double max_delta1() const { return max_delta1_; }
   // delta2 (rad) on the larger sphere for a given F* (machine precision, bracketed).
@@ -99,7 +108,11 @@ class BridgeSolver {
   double max_delta1_ = 0.0;
   mutable long solve_count_ = 0;
   struct Workspace;
-  std::unique_ptr<Workspace> work_;  // CVODES memory, reused by every solve
+  std::unique_ptr<Workspace> work_;
+  struct Setup;
+  void check_delta1(double delta1_rad, const char* where) const;
+  Setup setup(double delta1_rad) const;
+  BridgeSolution finish(const Setup& st, const MeridianIntegrals& m) const;  // CVODES memory, reused by every solve
 };
 
 }  // namespace munsat::tablegen

@@ -7,11 +7,13 @@
 #include <sundials/sundials_context.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace munsat::tablegen {
 namespace {
@@ -28,10 +30,6 @@ constexpr double kNonlinConvCoef = 1e10;
 constexpr long kMaxSteps = 200000;
 constexpr double pi = std::numbers::pi;
 
-// The vectors have 1 and 6 entries: plain scalar loops beat the vectorised versions (whose run-time
-// alias checks and remainder loops cost more than the arithmetic at these lengths).
-#define MUNSAT_SCALAR_LOOP __attribute__((optimize("no-tree-vectorize")))
-
 void check_flag(int flag, const char* function, const std::string& last_message) {
   if (flag < 0) {
     throw std::runtime_error(std::string("CVODES ") + function + " failed with flag " + std::to_string(flag) +
@@ -45,112 +43,50 @@ T* check_pointer(T* p, const char* function) {
   return p;
 }
 
-// Leaner N_Vector kernels for the two tiny serial vectors (1 state, 6 quadratures), installed in
-// their ops tables before CVODES clones its work vectors from them. CVODES calls these a few dozen
-// times per step (the Nordsieck predictor alone does q(q+1)/2 linear sums per vector), and at these
-// lengths the stock serial versions' special-case dispatch costs more than the arithmetic.
-// linear_sum keeps N_VLinearSum_Serial's special cases (same roundings); the others are the plain
-// element-wise formulas of the serial module.
-MUNSAT_SCALAR_LOOP void linear_sum(double a, N_Vector x, double b, N_Vector y, N_Vector z) {
-  const sunindextype n = NV_LENGTH_S(x);
-  const double* xd = NV_DATA_S(x);
-  const double* yd = NV_DATA_S(y);
-  double* zd = NV_DATA_S(z);
-  if (a == 1.0 && b == 1.0) {  // the Nordsieck predictor's z[j-1] += z[j]
-    for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] + yd[i];
-  } else if (a == b) {
-    for (sunindextype i = 0; i < n; ++i) zd[i] = a * (xd[i] + yd[i]);
-  } else if (a == -b) {
-    for (sunindextype i = 0; i < n; ++i) zd[i] = a * (xd[i] - yd[i]);
-  } else {
-    for (sunindextype i = 0; i < n; ++i) zd[i] = a * xd[i] + b * yd[i];
-  }
-}
+// The vectors of a single integration have 1 and 6 entries: plain scalar loops there; a batch's
+// vectors have 7N entries: vectorised loops (same results, see the .inc file).
+#define MUNSAT_SCALAR_LOOP __attribute__((optimize("no-tree-vectorize")))
+namespace scalar {
+#define MUNSAT_KERNEL MUNSAT_SCALAR_LOOP
+#include "tablegen/meridian_integrator_kernels.inc"
+#undef MUNSAT_KERNEL
+}  // namespace scalar
+namespace vectorised {
+#define MUNSAT_KERNEL
+#include "tablegen/meridian_integrator_kernels.inc"
+#undef MUNSAT_KERNEL
+}  // namespace vectorised
 
-MUNSAT_SCALAR_LOOP double wrms_norm(N_Vector x, N_Vector w) {
+// The batch's error norm (integrate_batch). The batch vector is N blocks of 7 entries, bridge k's
+// [z, its six quadratures]; a single integrate() tests max(|z error| w, WRMS norm of its six
+// quadrature errors) (CVODES with error-controlled quadratures takes the larger of the state and the
+// quadrature norms). This norm is the largest of that same quantity over the N bridges, so every
+// bridge meets the local error test of a single solve (for N = 1 it is the single solve's norm).
+constexpr int kBlock = kStates + kQuadratures;
+MUNSAT_SCALAR_LOOP double per_bridge_max_norm(N_Vector x, N_Vector w) {
   const sunindextype n = NV_LENGTH_S(x);
   const double* xd = NV_DATA_S(x);
   const double* wd = NV_DATA_S(w);
-  double sum = 0.0;
-  for (sunindextype i = 0; i < n; ++i) {
-    const double p = xd[i] * wd[i];
-    sum += p * p;
-  }
-  return std::sqrt(sum / static_cast<double>(n));
-}
-
-// Z[j] = a[j] x + Y[j], j < nvec.
-MUNSAT_SCALAR_LOOP int scale_add_multi(int nvec, double* a, N_Vector x, N_Vector* Y, N_Vector* Z) {
-  const sunindextype n = NV_LENGTH_S(x);
-  const double* xd = NV_DATA_S(x);
-  for (int j = 0; j < nvec; ++j) {
-    const double* yd = NV_DATA_S(Y[j]);
-    double* zd = NV_DATA_S(Z[j]);
-    for (sunindextype i = 0; i < n; ++i) zd[i] = a[j] * xd[i] + yd[i];
-  }
-  return 0;
-}
-
-MUNSAT_SCALAR_LOOP void scale(double c, N_Vector x, N_Vector z) {
-  const sunindextype n = NV_LENGTH_S(x);
-  const double* xd = NV_DATA_S(x);
-  double* zd = NV_DATA_S(z);
-  for (sunindextype i = 0; i < n; ++i) zd[i] = c * xd[i];
-}
-
-MUNSAT_SCALAR_LOOP void abs_value(N_Vector x, N_Vector z) {
-  const sunindextype n = NV_LENGTH_S(x);
-  const double* xd = NV_DATA_S(x);
-  double* zd = NV_DATA_S(z);
-  for (sunindextype i = 0; i < n; ++i) zd[i] = std::fabs(xd[i]);
-}
-
-MUNSAT_SCALAR_LOOP void inverse(N_Vector x, N_Vector z) {
-  const sunindextype n = NV_LENGTH_S(x);
-  const double* xd = NV_DATA_S(x);
-  double* zd = NV_DATA_S(z);
-  for (sunindextype i = 0; i < n; ++i) zd[i] = 1.0 / xd[i];
-}
-
-MUNSAT_SCALAR_LOOP void constant(double c, N_Vector z) {
-  const sunindextype n = NV_LENGTH_S(z);
-  double* zd = NV_DATA_S(z);
-  for (sunindextype i = 0; i < n; ++i) zd[i] = c;
-}
-
-// Z[j] = c[j] X[j], j < nvec.
-MUNSAT_SCALAR_LOOP int scale_vector_array(int nvec, double* c, N_Vector* X, N_Vector* Z) {
-  const sunindextype n = NV_LENGTH_S(X[0]);
-  for (int j = 0; j < nvec; ++j) {
-    const double* xd = NV_DATA_S(X[j]);
-    double* zd = NV_DATA_S(Z[j]);
-    for (sunindextype i = 0; i < n; ++i) zd[i] = c[j] * xd[i];
-  }
-  return 0;
-}
-
-// z = sum_j c[j] X[j], j < nvec (z may be X[0]).
-MUNSAT_SCALAR_LOOP int linear_combination(int nvec, double* c, N_Vector* X, N_Vector z) {
-  const sunindextype n = NV_LENGTH_S(z);
-  double* zd = NV_DATA_S(z);
-  for (sunindextype i = 0; i < n; ++i) {
+  double worst = 0.0;  // squared
+  for (sunindextype i = 0; i < n; i += kBlock) {
+    const double pz = xd[i] * wd[i];
     double sum = 0.0;
-    for (int j = 0; j < nvec; ++j) sum += c[j] * NV_DATA_S(X[j])[i];
-    zd[i] = sum;
+    for (int j = 1; j < kBlock; ++j) {
+      const double p = xd[i + j] * wd[i + j];
+      sum += p * p;
+    }
+    worst = std::max({worst, pz * pz, sum / static_cast<double>(kQuadratures)});
   }
-  return 0;
+  return std::sqrt(worst);
 }
 
-void use_lean_kernels(N_Vector v) {
-  v->ops->nvlinearsum = &linear_sum;
-  v->ops->nvwrmsnorm = &wrms_norm;
-  v->ops->nvscaleaddmulti = &scale_add_multi;
-  v->ops->nvscale = &scale;
-  v->ops->nvabs = &abs_value;
-  v->ops->nvinv = &inverse;
-  v->ops->nvconst = &constant;
-  v->ops->nvscalevectorarray = &scale_vector_array;
-  v->ops->nvlinearcombination = &linear_combination;
+void use_batch_kernels(N_Vector v) {
+  vectorised::use_lean_kernels(v);
+  v->ops->nvwrmsnorm = &per_bridge_max_norm;
+  // The fused array version would apply the plain WRMS norm; without it SUNDIALS loops over
+  // nvwrmsnorm. The masked norm (constraints, not used here) is disabled rather than left plain.
+  v->ops->nvwrmsnormvectorarray = nullptr;
+  v->ops->nvwrmsnormmask = nullptr;
 }
 
 // rho(psi) on the meridian from the first integral F* = rho cos psi + u*/2 rho^2: the positive root
@@ -239,8 +175,8 @@ struct MeridianIntegrator::Impl {
     // overhead of the Nordsieck-array updates; CVODES clones its work vectors from these two.
     check_flag(N_VEnableFusedOps_Serial(y, SUNTRUE), "N_VEnableFusedOps_Serial", "");
     check_flag(N_VEnableFusedOps_Serial(quad, SUNTRUE), "N_VEnableFusedOps_Serial", "");
-    use_lean_kernels(y);
-    use_lean_kernels(quad);
+    scalar::use_lean_kernels(y);
+    scalar::use_lean_kernels(quad);
     N_VConst(1.0, y);
     N_VConst(1e-12, abs_tol);
     N_VConst(0.0, quad);
@@ -267,6 +203,74 @@ struct MeridianIntegrator::Impl {
   }
   Impl(const Impl&) = delete;
   Impl& operator=(const Impl&) = delete;
+};
+
+// CVODES memory for integrate_batch: one state vector of 7N entries, t in [0, 1] (own SUNContext, so
+// it does not depend on Impl's lifetime). The six integrals of each bridge are states here, not
+// CVODES quadratures: their right-hand sides depend on t only, exactly as the z's, so the (explicit)
+// Adams corrector treats them alike, and CVODES runs one Nordsieck array, one predictor, one error
+// test per step instead of a second set for the quadratures. The error test is per bridge and the
+// same as a single integrate()'s (per_bridge_max_norm).
+struct MeridianIntegrator::Batch {
+  int n = 0;
+  SUNContext context = nullptr;
+  void* cvode = nullptr;
+  N_Vector y = nullptr, abs_tol = nullptr;
+  SUNNonlinearSolver nonlinear_solver = nullptr;
+  double ustar = 0.0;
+  std::vector<double> psi0, span, force;
+  std::string last_message;
+
+  static int rhs(double t, N_Vector, N_Vector ydot, void* user_data) {
+    auto* self = static_cast<Batch*>(user_data);
+    double* out = N_VGetArrayPointer(ydot);
+    for (int k = 0; k < self->n; ++k) {
+      const double psi = self->psi0[k] + t * self->span[k];
+      const double c = std::cos(psi), s = std::sin(psi);
+      if (!(c > 0.0)) return 1;  // recoverable: CVODES retries with a smaller step
+      const double rho = rho_of(c, self->force[k], self->ustar);
+      double* o = out + kBlock * k;
+      double rates[2];
+      state_rates_cs(c, s, rho, self->ustar, rates);
+      quadrature_rates_cs(c, s, rho, self->ustar, o + 1);
+      const double h = self->span[k];
+      o[0] = h * rates[0];
+      for (int j = 1; j < kBlock; ++j) o[j] *= h;
+    }
+    return 0;
+  }
+  static void error_handler(int, const char* module, const char* function, char* msg, void* data) {
+    static_cast<Batch*>(data)->last_message = std::string(module) + "." + function + ": " + msg;
+  }
+
+  explicit Batch(int count) : n(count), psi0(count), span(count), force(count) {
+    check_flag(SUNContext_Create(nullptr, &context), "SUNContext_Create", "");
+    y = check_pointer(N_VNew_Serial(kBlock * n, context), "N_VNew_Serial");
+    abs_tol = check_pointer(N_VNew_Serial(kBlock * n, context), "N_VNew_Serial");
+    check_flag(N_VEnableFusedOps_Serial(y, SUNTRUE), "N_VEnableFusedOps_Serial", "");
+    use_batch_kernels(y);
+    use_batch_kernels(abs_tol);
+    N_VConst(0.0, y);
+    N_VConst(1e-12, abs_tol);
+    cvode = check_pointer(CVodeCreate(CV_ADAMS, context), "CVodeCreate");
+    check_flag(CVodeSetErrHandlerFn(cvode, &Batch::error_handler, this), "CVodeSetErrHandlerFn", "");
+    check_flag(CVodeInit(cvode, &Batch::rhs, 0.0, y), "CVodeInit", last_message);
+    check_flag(CVodeSetUserData(cvode, this), "CVodeSetUserData", last_message);
+    check_flag(CVodeSVtolerances(cvode, 1e-10, abs_tol), "CVodeSVtolerances", last_message);
+    check_flag(CVodeSetMaxNumSteps(cvode, kMaxSteps), "CVodeSetMaxNumSteps", last_message);
+    nonlinear_solver = check_pointer(SUNNonlinSol_FixedPoint(y, 0, context), "SUNNonlinSol_FixedPoint");
+    check_flag(CVodeSetNonlinearSolver(cvode, nonlinear_solver), "CVodeSetNonlinearSolver", last_message);
+    check_flag(CVodeSetNonlinConvCoef(cvode, kNonlinConvCoef), "CVodeSetNonlinConvCoef", last_message);
+  }
+  ~Batch() {
+    if (cvode != nullptr) CVodeFree(&cvode);
+    if (nonlinear_solver != nullptr) SUNNonlinSolFree(nonlinear_solver);
+    for (N_Vector v : {y, abs_tol})
+      if (v != nullptr) N_VDestroy(v);
+    if (context != nullptr) SUNContext_Free(&context);
+  }
+  Batch(const Batch&) = delete;
+  Batch& operator=(const Batch&) = delete;
 };
 
 MeridianIntegrator::MeridianIntegrator() : impl_(std::make_unique<Impl>()) {}
@@ -322,6 +326,65 @@ MeridianIntegrals MeridianIntegrator::integrate(double psi0_rad, double psi1_rad
   out.dvolume_dforce = q[5];
   out.steps = steps;
   return out;
+}
+
+void MeridianIntegrator::integrate_batch(std::span<const MeridianSegment> segments, double ustar, double rel_tol,
+                                         std::span<MeridianIntegrals> out) {
+  if (segments.empty() || out.size() != segments.size() || !(ustar >= 0.0)) {
+    throw std::invalid_argument("MeridianIntegrator::integrate_batch: needs at least one segment, one output per segment, u* >= 0");
+  }
+  for (std::size_t k = 0; k < segments.size(); ++k) {
+    if (!(segments[k].psi1 > segments[k].psi0) || !(segments[k].force > 0.0)) {
+      throw std::invalid_argument("MeridianIntegrator::integrate_batch: segment " + std::to_string(k) +
+                                  " needs psi1 > psi0, F* > 0");
+    }
+  }
+  const int n = static_cast<int>(segments.size());
+  if (!batch_ || batch_->n != n) {
+    batch_.reset();
+    batch_ = std::make_unique<Batch>(n);
+  }
+  Batch& b = *batch_;
+  b.ustar = ustar;
+  b.last_message.clear();
+  double* y = N_VGetArrayPointer(b.y);
+  double* atol = N_VGetArrayPointer(b.abs_tol);
+  for (int k = 0; k < n; ++k) {
+    const MeridianSegment& seg = segments[k];
+    b.psi0[k] = seg.psi0;
+    b.span[k] = seg.psi1 - seg.psi0;
+    b.force[k] = seg.force;
+    // The same absolute tolerances as a single integrate() (the integrals are the same numbers in t).
+    for (int j = 0; j < kBlock; ++j) {
+      y[kBlock * k + j] = 0.0;
+      atol[kBlock * k + j] = rel_tol * kAbsFraction * seg.integral_scale[j];
+    }
+  }
+
+  check_flag(CVodeReInit(b.cvode, 0.0, b.y), "CVodeReInit", b.last_message);
+  check_flag(CVodeSVtolerances(b.cvode, rel_tol, b.abs_tol), "CVodeSVtolerances", b.last_message);
+  check_flag(CVodeSetStopTime(b.cvode, 1.0), "CVodeSetStopTime", b.last_message);
+  // As integrate(): h0 = sqrt(rel_tol) times the interval, which is 1 in t.
+  check_flag(CVodeSetInitStep(b.cvode, std::sqrt(rel_tol)), "CVodeSetInitStep", b.last_message);
+
+  double t_reached = 0.0;
+  check_flag(CVode(b.cvode, 1.0, b.y, &t_reached, CV_NORMAL), "CVode", b.last_message);
+  long steps = 0;
+  check_flag(CVodeGetNumSteps(b.cvode, &steps), "CVodeGetNumSteps", b.last_message);
+
+  for (int k = 0; k < n; ++k) {
+    const double* yk = y + kBlock * k;
+    MeridianIntegrals& o = out[k];
+    o.axial_length = yk[0];
+    o.rho_end = rho_of(std::cos(segments[k].psi1), segments[k].force, ustar);
+    o.volume_integral = yk[1];
+    o.area = yk[2];
+    o.saw_axial = yk[3];
+    o.saw_transverse = yk[4];
+    o.dlength_dforce = yk[5];
+    o.dvolume_dforce = yk[6];
+    o.steps = steps;
+  }
 }
 
 }  // namespace munsat::tablegen

@@ -13,6 +13,7 @@
 // (CVodeReInit): never share one object between threads; give each thread (or curve) its own.
 #include <array>
 #include <memory>
+#include <span>
 
 namespace munsat::tablegen {
 
@@ -36,6 +37,13 @@ struct MeridianTolerances {
   std::array<double, 7> integral_scale{};  // z, then the six quadratures in the order above
 };
 
+// One meridian of a batch (integrate_batch): its psi interval, first integral and the magnitudes for
+// its absolute tolerances (as MeridianTolerances::integral_scale).
+struct MeridianSegment {
+  double psi0 = 0.0, psi1 = 0.0, force = 0.0;
+  std::array<double, 7> integral_scale{};
+};
+
 class MeridianIntegrator {
  public:
   MeridianIntegrator();
@@ -49,6 +57,19 @@ class MeridianIntegrator {
   // std::runtime_error on a CVODES failure (the message names the function and its flag).
   MeridianIntegrals integrate(double psi0_rad, double psi1_rad, double force, double ustar,
                               const MeridianTolerances& tol);
+  // A batch of meridians of one u* (a family's curve) in ONE CVODES integration, so that CVODES's
+  // per-step bookkeeping is paid once for all of them: meridian k runs over its own
+  // [psi0_k, psi1_k], mapped to a common t in [0, 1] (psi = psi0_k + t (psi1_k - psi0_k), each
+  // right-hand side scaled by the interval length); the state holds the N z's and the quadratures
+  // 6N entries (bridge-major). Error control per bridge: the error norm of a batch vector is the
+  // largest over its bridges of that bridge's weighted RMS norm (the norm a single integrate()
+  // uses), not the WRMS norm over all 7N entries (which would let one bridge's error hide among the
+  // others'), so every bridge meets the same local error test as in a single solve; the common step
+  // is the one the hardest bridge needs. out.size() == segments.size(); out[k].steps is the batch's
+  // step count. Throws as integrate(), std::invalid_argument naming the offending entry.
+  void integrate_batch(std::span<const MeridianSegment> segments, double ustar, double rel_tol,
+                       std::span<MeridianIntegrals> out);
+
   // rho(psi) from the first integral: 2 F* / (cos psi + sqrt(cos^2 psi + 2 u* F*)).
   static double rho_at(double psi, double force, double ustar);
 
@@ -59,7 +80,9 @@ class MeridianIntegrator {
 
  private:
   struct Impl;
+  struct Batch;
   std::unique_ptr<Impl> impl_;
+  std::unique_ptr<Batch> batch_;  // CVODES memory for integrate_batch, rebuilt when N changes
 };
 
 }  // namespace munsat::tablegen

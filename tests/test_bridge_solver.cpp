@@ -1,18 +1,21 @@
 // The single-bridge solver (tablegen/bridge_solver.hpp) against independent references:
 // tests/reference_meridian.hpp (closed-form rho(psi), adaptive Gauss-Kronrod), the exact catenoid
 // at u* = 0, the exact identity of bridge-math.md, and finite differences of the reference.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <numbers>
+#include <string>
 #include <thread>
 #include <tuple>
 #include <vector>
 
 #include "common/input_error.hpp"
 #include "tablegen/bridge_solver.hpp"
+#include "tablegen/meridian_integrator.hpp"
 #include "tests/reference_meridian.hpp"
 
 namespace {
@@ -186,10 +189,56 @@ TEST(BridgeSolver, FamilyDerivativesMatchFiniteDifferencesOfTheReference) {
   }
 }
 
-TEST(BridgeSolver, FirstIntegralIsConservedByTheIntegration) {
+// The integrated profile satisfies the Laplace-Young equation, checked without the integrator's own
+// formulas: (z(psi), rho(psi)) at a uniform psi grid (z from CVODES, integrating to each grid point;
+// rho from the first integral), the meridian's curvature from the circle through three neighbouring
+// points, which must equal cos(psi)/rho + u* (bridge-math.md: d psi/ds = cos psi/rho + u*) up to a
+// discretisation error that shrinks like h^2 under refinement. A wrong dz/dpsi, a wrong rho(psi) or
+// a wrong integration fails it (and so does the same profile with z stretched by 1 %).
+TEST(BridgeSolver, IntegratedProfileSatisfiesLaplaceYoungByFiniteDifferences) {
+  using munsat::tablegen::MeridianIntegrator;
+  using munsat::tablegen::MeridianTolerances;
   for (auto [r, theta, ustar] : kSpread) {
     const BridgeSolver solver({r, theta, ustar});
-    for (double fraction : {0.1, 0.5, 0.9}) EXPECT_LT(solver.solve(fraction * solver.max_delta1()).first_integral_drift, 1e-8);
+    for (double fraction : {0.2, 0.6}) {
+      const double d1 = fraction * solver.max_delta1();
+      const BridgeSolution b = solver.solve(d1);
+      const double psi0 = d1 + theta * deg - 0.5 * pi, psi1 = 0.5 * pi - b.delta2_rad - theta * deg;
+      const double force = b.properties.force;
+      MeridianIntegrator integrator;
+      MeridianTolerances tol;
+      tol.rel_tol = 1e-13;
+      tol.integral_scale.fill(b.axial_length);
+      // Largest |kappa_fd - cos psi/rho - u*| / (cos psi/rho + u*) over the interior points, with the
+      // integrated z multiplied by z_factor (1: the solver's profile).
+      auto residual = [&](int intervals, double z_factor) {
+        const double h = (psi1 - psi0) / intervals;
+        std::vector<double> z(intervals + 1, 0.0), rho(intervals + 1);
+        for (int i = 0; i <= intervals; ++i) {
+          const double psi = psi0 + i * h;
+          rho[i] = MeridianIntegrator::rho_at(psi, force, ustar);
+          if (i > 0) z[i] = z_factor * integrator.integrate(psi0, psi, force, ustar, tol).axial_length;
+        }
+        double worst = 0.0;
+        for (int i = 1; i < intervals; ++i) {
+          const double ax = z[i] - z[i - 1], ay = rho[i] - rho[i - 1];
+          const double bx = z[i + 1] - z[i], by = rho[i + 1] - rho[i];
+          const double cx = z[i + 1] - z[i - 1], cy = rho[i + 1] - rho[i - 1];
+          const double kappa = 2.0 * (ax * by - ay * bx) / (std::hypot(ax, ay) * std::hypot(bx, by) * std::hypot(cx, cy));
+          const double azimuthal = std::cos(psi0 + i * h) / rho[i];
+          worst = std::max(worst, std::fabs(kappa - azimuthal - ustar) / (std::fabs(azimuthal) + ustar));
+        }
+        return worst;
+      };
+      const double coarse = residual(80, 1.0), fine = residual(160, 1.0);
+      std::printf("r %g theta %g u* %g delta1 %.2f: residual %.2e (80 intervals), %.2e (160), %.2e (z x 1.01)\n", r,
+                  theta, ustar, d1 / deg, coarse, fine, residual(160, 1.01));
+      EXPECT_LT(fine, 2.5e-3) << "r " << r << " theta " << theta << " u* " << ustar << " delta1 " << d1 / deg;
+      // ~h^2 (ratio 0.25) down to the three-point formula's rounding floor (~1e-8 at the finest grid).
+      EXPECT_TRUE(fine < 0.35 * coarse || fine < 1e-7)
+          << "r " << r << " theta " << theta << " u* " << ustar << ": " << coarse << " -> " << fine;
+      EXPECT_GT(residual(160, 1.01), 3.0 * fine) << "r " << r << " theta " << theta << " u* " << ustar;
+    }
   }
 }
 
@@ -220,6 +269,110 @@ TEST(BridgeSolver, RejectsBadParametersAndFillingAngles) {
   } catch (const munsat::InputError& e) {
     EXPECT_EQ(e.key(), "delta1");
   }
+}
+
+// Largest relative difference between two solves of the same bridge (as worst_deviation, plus the
+// derivatives along the family).
+double worst_difference(const BridgeSolution& s, const BridgeSolution& t) {
+  const auto& a = s.properties;
+  const auto& b = t.properties;
+  auto tensor = [](const munsat::AxialTensor& x, const munsat::AxialTensor& y) {
+    const double scale = std::max(std::fabs(y.axial), std::fabs(y.transverse));
+    return std::max(relative(x.axial, y.axial, scale), relative(x.transverse, y.transverse, scale));
+  };
+  return std::max({relative(a.gap, b.gap, t.axial_length), relative(a.volume, b.volume), relative(a.force, b.force),
+                   relative(a.delta2_deg, b.delta2_deg), relative(a.area, b.area), relative(a.energy, b.energy, b.area),
+                   tensor(a.mu_Vw, b.mu_Vw), tensor(a.mu_Ssw, b.mu_Ssw), tensor(a.mu_Saw, b.mu_Saw),
+                   tensor(a.mu_Gamma, b.mu_Gamma), relative(s.dgap_ddelta1, t.dgap_ddelta1, 1.0),
+                   relative(s.dvolume_ddelta1, t.dvolume_ddelta1, std::fabs(b.volume))});
+}
+
+// The batched curve (one CVODES integration for a list of filling angles) against single solves and
+// the independent reference, at the default tolerance (as AgreesWithIndependentReferenceAtDefaultTolerance).
+TEST(BridgeSolverBatch, AgreesWithSingleSolvesAndTheReference) {
+  double worst_ref = 0.0, worst_single = 0.0, worst_identity = 0.0;
+  for (auto [r, theta, ustar] : kSpread) {
+    const BridgeSolver solver({r, theta, ustar});
+    const munsat::reference::ReferenceFamily ref(r, theta, ustar);
+    std::vector<double> d1s;
+    for (double fraction : {0.05, 0.2, 0.4, 0.6, 0.9}) d1s.push_back(fraction * solver.max_delta1());
+    const std::vector<BridgeSolution> batch = solver.solve_batch(d1s);
+    const std::vector<munsat::BridgeProperties> records = solver.solve_delta1_batch(d1s);
+    ASSERT_EQ(batch.size(), d1s.size());
+    ASSERT_EQ(records.size(), d1s.size());
+    for (std::size_t k = 0; k < d1s.size(); ++k) {
+      const double e_ref = worst_deviation(batch[k], ref.at_delta1(d1s[k]));
+      const double e_single = worst_difference(batch[k], solver.solve(d1s[k]));
+      EXPECT_LT(e_ref, 1e-8) << "r " << r << " theta " << theta << " u* " << ustar << " delta1 " << d1s[k] / deg;
+      EXPECT_LT(e_single, 1e-8) << "r " << r << " theta " << theta << " u* " << ustar << " delta1 " << d1s[k] / deg;
+      EXPECT_LE(batch[k].properties.identity_residual, 1e-9);
+      EXPECT_EQ(records[k].volume, batch[k].properties.volume);
+      EXPECT_EQ(records[k].delta1_deg, d1s[k] / deg);
+      worst_ref = std::max(worst_ref, e_ref);
+      worst_single = std::max(worst_single, e_single);
+      worst_identity = std::max(worst_identity, batch[k].properties.identity_residual);
+    }
+  }
+  RecordProperty("worst_relative_deviation_from_reference", std::to_string(worst_ref));
+  RecordProperty("worst_relative_difference_from_single", std::to_string(worst_single));
+  RecordProperty("worst_identity_residual", std::to_string(worst_identity));
+}
+
+// Tight tolerance, and a looser one: per bridge the batch's error is not worse than a single solve's
+// by more than a small factor (its error test is the single solve's, applied to every bridge; the
+// common step is the one the hardest bridge needs).
+TEST(BridgeSolverBatch, PerBridgeErrorIsControlledAsInASingleSolve) {
+  for (double tol : {1e-6, 1e-9, 1e-12}) {
+    for (auto [r, theta, ustar] : {std::tuple{1.0, 0.0, 1.0}, {5.0, 60.0, 1.0}, {2.0, 0.0, 1000.0}}) {
+      const BridgeSolver solver({r, theta, ustar}, {tol});
+      const munsat::reference::ReferenceFamily ref(r, theta, ustar);
+      std::vector<double> d1s;
+      for (double fraction : {0.1, 0.3, 0.5}) d1s.push_back(fraction * solver.max_delta1());
+      const auto batch = solver.solve_batch(d1s);
+      for (std::size_t k = 0; k < d1s.size(); ++k) {
+        const double e_batch = worst_deviation(batch[k], ref.at_delta1(d1s[k]));
+        const double e_single = worst_deviation(solver.solve(d1s[k]), ref.at_delta1(d1s[k]));
+        EXPECT_LT(e_batch, std::max(3.0 * e_single, 1e-12)) << "tol " << tol << " r " << r << " u* " << ustar;
+      }
+    }
+  }
+}
+
+TEST(BridgeSolverBatch, BatchOfOneIsTheSingleSolve) {
+  for (auto [r, theta, ustar] : kSpread) {
+    const BridgeSolver solver({r, theta, ustar});
+    for (double fraction : {0.1, 0.5, 0.9}) {
+      const double d1 = fraction * solver.max_delta1();
+      const std::vector<double> one{d1};
+      const auto batch = solver.solve_batch(one);
+      ASSERT_EQ(batch.size(), 1u);
+      const BridgeSolution single = solver.solve(d1);
+      // Same method and error test; only psi -> t = (psi - psi0)/(psi1 - psi0) and the quadratures as
+      // states differ, at rounding level, which can flip a step decision: they agree to within the
+      // integration error (~1e-10 at the default rel_tol 1e-11), not bitwise.
+      EXPECT_LT(worst_difference(batch[0], single), 1e-9) << "r " << r << " theta " << theta << " u* " << ustar;
+      EXPECT_EQ(batch[0].properties.force, single.properties.force);
+      EXPECT_EQ(batch[0].delta2_rad, single.delta2_rad);
+    }
+  }
+}
+
+TEST(BridgeSolverBatch, RejectsABadFillingAngleNamingIt) {
+  const BridgeSolver solver({2.0, 10.0, 1.0});
+  EXPECT_TRUE(solver.solve_batch(std::vector<double>{}).empty());
+  const long before = solver.solve_count();
+  for (double bad : {-0.1, 0.0, solver.max_delta1() * 1.01, std::nan("")}) {
+    const std::vector<double> d1s{0.2, 0.3, bad, 0.4};
+    try {
+      solver.solve_delta1_batch(d1s);
+      ADD_FAILURE() << "no InputError for delta1 " << bad;
+    } catch (const munsat::InputError& e) {
+      EXPECT_EQ(e.key(), "delta1");
+      EXPECT_EQ(e.value(), fmt::format("{}", bad / deg));
+      EXPECT_NE(std::string(e.what()).find("entry 2 of 4"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(solver.solve_count(), before);  // rejected before any integration
 }
 
 TEST(BridgeSolver, OneSolverPerThreadGivesTheSameResults) {

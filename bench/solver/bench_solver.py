@@ -225,7 +225,7 @@ def speed_ratios(yade_levels, munsat_points):
     return out
 
 
-def chart(path, yade_levels, m1, m2, ratios):
+def chart(path, yade_levels, m1, m2, m3, ratios):
     import matplotlib
     matplotlib.use('Agg')
     from matplotlib import pyplot as plt
@@ -235,6 +235,8 @@ def chart(path, yade_levels, m1, m2, ratios):
     for p in m1:
         ax.annotate(f"{p['rel_tol']:.0e}", (p['seconds'], p['worst']), textcoords='offset points', xytext=(5, 3),
                     fontsize=7, color='tab:blue')
+    ax.loglog([p['seconds'] for p in m3], [p['worst'] for p in m3], 'o-', color='tab:green',
+              label="munsat, a curve's $\\delta_1$ list in one integration (YADE's task per call)")
     ax.loglog([p['seconds'] for p in m2], [p['worst'] for p in m2], 's--', color='tab:cyan', ms=4,
               label='munsat, stable bridge at given gap (+ family set-up amortised)')
     ys = [lev['seconds_per_bridge'] for lev in yade_levels]
@@ -256,7 +258,7 @@ def chart(path, yade_levels, m1, m2, ratios):
         ax.annotate('', xy=(rr['munsat_seconds'], rr['munsat_worst']), xytext=(rr['yade_seconds'], rr['yade_worst']),
                     arrowprops=dict(arrowstyle='->', color='0.45', lw=0.8, ls=':'))
         ax.text(rr['yade_seconds'] * 0.8, rr['yade_worst'] * 0.55,
-                f"$\\Delta z$={rr['deltaZ']:.0e}: {rr['ratio']:,.0f}x faster\nat equal or better accuracy",
+                f"$\\Delta z$={rr['deltaZ']:.0e}: {rr['ratio']:,.0f}x faster (curve)\nat equal or better accuracy",
                 ha='right', va='top', fontsize=7.5, color='0.2')
     ax.set_xlabel('time per bridge (s)')
     ax.set_ylabel('worst relative error in $F^*$, $V^*$, $d^*$ over the sweep')
@@ -292,8 +294,17 @@ def main():
     per_curve = len(SWEEP[0][3])
     m2 = [dict(rel_tol=r['rel_tol'], seconds=r['seconds_per_bridge_gap_mode'] + r['seconds_per_family'] / per_curve,
                worst=max(r['worst_rel_err_gap_mode']), errs=r['worst_rel_err_gap_mode']) for r in munsat['runs']]
+    # The curve task (YADE's unit of work: one solveLaplace_uc call = one (r, theta, u*) and its list
+    # of delta1): BridgeSolver::solve_delta1_batch on exactly that list, one CVODES integration.
+    m3 = [dict(rel_tol=r['rel_tol'], seconds=r['seconds_per_bridge_curve_mode'],
+               worst=max(r['worst_rel_err_curve_mode']), errs=r['worst_rel_err_curve_mode'],
+               identity=r['worst_identity_residual_curve_mode']) for r in munsat['runs']]
+    # the same with the solver built from scratch in every call (its construction per curve / bridges)
+    m3s = [dict(p, seconds=p['seconds'] + r['seconds_per_solver_setup'] / per_curve) for p, r in zip(m3, munsat['runs'])]
     ratios = speed_ratios(yade_levels, m1)
     ratios_gap = speed_ratios(yade_levels, m2)
+    ratios_curve = speed_ratios(yade_levels, m3)
+    ratios_curve_setup = speed_ratios(yade_levels, m3s)
 
     os.makedirs(args.out_dir, exist_ok=True)
     base = os.path.join(args.out_dir, 'solver_speed_accuracy')
@@ -301,30 +312,38 @@ def main():
         f.write('solver,task,parameter,seconds_per_bridge,rel_err_gap,rel_err_volume,rel_err_force,worst_rel_err\n')
         for lev in yade_levels:
             e = lev['worst_rel_err']
-            f.write(f"yade_solveLaplace_uc,delta1,deltaZ={lev['deltaZ']:.1e},{lev['seconds_per_bridge']:.6e},"
+            f.write(f"yade_solveLaplace_uc,delta1 (curve),deltaZ={lev['deltaZ']:.1e},{lev['seconds_per_bridge']:.6e},"
                     f"{e[0]:.3e},{e[1]:.3e},{e[2]:.3e},{max(e):.3e}\n")
-        for name, pts in (('delta1', m1), ('gap', m2)):
+        for name, pts in (('delta1', m1), ('delta1 (curve)', m3), ('gap', m2)):
             for p in pts:
                 e = p['errs']
                 f.write(f"munsat,{name},rel_tol={p['rel_tol']:.0e},{p['seconds']:.6e},"
                         f"{e[0]:.3e},{e[1]:.3e},{e[2]:.3e},{p['worst']:.3e}\n")
-    chart(base + '.png', yade_levels, m1, m2, ratios)
+    chart(base + '.png', yade_levels, m1, m2, m3, ratios_curve)
     elapsed = time.perf_counter() - t_start
     with open(base + '_raw.json', 'w') as f:
         json.dump(dict(started=started, elapsed_s=elapsed, load_before=load_before, load_after=os.getloadavg(),
                        sweep=SWEEP, yade=[{k: v for k, v in lev.items()} for lev in yade_levels],
                        munsat_runs=[{k: v for k, v in r.items() if k != 'bridges'} for r in munsat['runs']],
-                       reference_checks=checks, ratios_delta1=ratios, ratios_gap=ratios_gap), f, indent=1)
-    write_md(base + '.md', started, elapsed, load_before, exe, args, yade_levels, m1, m2, ratios, ratios_gap, checks)
+                       reference_checks=checks, ratios_delta1=ratios, ratios_gap=ratios_gap,
+                       ratios_curve=ratios_curve, ratios_curve_with_setup=ratios_curve_setup), f, indent=1)
+    write_md(base + '.md', started, elapsed, load_before, exe, args, yade_levels, m1, m2, m3, ratios, ratios_gap,
+             ratios_curve, ratios_curve_setup, munsat['runs'], checks)
     print(f'wrote {base}.{{csv,png,md}} in {elapsed:.0f} s')
+    for rr in ratios_curve:
+        print(f"  curve task: YADE deltaZ {rr['deltaZ']:.0e} ({rr['yade_seconds'] * 1e3:.2f} ms, err {rr['yade_worst']:.1e}) vs "
+              f"munsat rel_tol {rr['munsat_rel_tol']:.0e} ({rr['munsat_seconds'] * 1e6:.2f} us, err {rr['munsat_worst']:.1e}): "
+              f"{rr['ratio']:,.0f}x")
     for rr in ratios:
-        print(f"  YADE deltaZ {rr['deltaZ']:.0e} ({rr['yade_seconds'] * 1e3:.2f} ms, err {rr['yade_worst']:.1e}) vs munsat "
+        print(f"  delta1 task: YADE deltaZ {rr['deltaZ']:.0e} ({rr['yade_seconds'] * 1e3:.2f} ms, err {rr['yade_worst']:.1e}) vs munsat "
               f"rel_tol {rr['munsat_rel_tol']:.0e} ({rr['munsat_seconds'] * 1e6:.1f} us, err {rr['munsat_worst']:.1e}): "
               f"{rr['ratio']:,.0f}x")
 
 
-def write_md(path, started, elapsed, load_before, exe, args, yade_levels, m1, m2, ratios, ratios_gap, checks):
+def write_md(path, started, elapsed, load_before, exe, args, yade_levels, m1, m2, m3, ratios, ratios_gap, ratios_curve,
+             ratios_curve_setup, runs, checks):
     n = sum(len(s[3]) for s in SWEEP)
+    per_curve = sorted({len(s[3]) for s in SWEEP})
     cmd = '/usr/bin/python3 bench/solver/bench_solver.py' + (f' --time-solver {os.path.relpath(exe, ROOT)}')
     L = []
     L.append('# Solver speed and accuracy: munsat vs YADE\'s solveLaplace_uc.py\n')
@@ -338,15 +357,26 @@ def write_md(path, started, elapsed, load_before, exe, args, yade_levels, m1, m2
              'cores and caches; munsat runs last).\n')
     L.append(f'![chart](solver_speed_accuracy.png)\n')
     L.append(f'Sweep: {n} bridges on the stable branch, {len(SWEEP)} curves (r, theta, u*) = ' +
-             ', '.join(f'({r}, {t}, {u})' for r, t, u, _ in SWEEP) + ', three filling angles each. '
+             ', '.join(f'({r}, {t}, {u})' for r, t, u, _ in SWEEP) +
+             f', {"/".join(str(k) for k in per_curve)} filling angles each. '
              'Error: worst over the sweep of the relative errors in d* (at the same delta1), V* and F* (against '
              f'the reference bridge at the solver\'s own gap); reference = munsat at rel_tol {REFERENCE_TOL:.0e}.\n')
+    setup_us = [r['seconds_per_solver_setup'] * 1e6 for r in runs]
     L.append('Per bridge: YADE computes a whole curve per `solveLaplace_uc` call (one `solveLiqBridge` per '
              'delta1); its time per bridge is the call time divided by the bridges it computed (all of them '
              'stable and kept, so the count is the same whether one counts computed or returned bridges). '
-             'munsat "delta1" is the same task (`BridgeSolver::solve_delta1`); munsat "gap" is the table\'s task '
+             'munsat **"delta1 (curve)"** is that same task: per curve one `BridgeSolver::solve_delta1_batch` '
+             f'call on exactly the curve\'s delta1 list ({"/".join(str(k) for k in per_curve)} bridges, the ones '
+             'YADE computes per call), which integrates all meridians of the list in ONE CVODES integration '
+             '(each on its own psi interval mapped to t in [0, 1]; per-bridge error test, the same as a single '
+             'solve\'s), time per bridge = call time / bridges. munsat "delta1" solves each bridge separately '
+             '(`BridgeSolver::solve_delta1`, the task of YADE\'s `solveLiqBridge`); munsat "gap" is the table\'s task '
              '(`BridgeFamily::stable_at_gap` at the reference gaps, plus the family set-up, which locates the '
              'rupture, divided by the 3 bridges per curve of this sweep: pessimistic, a table curve has dozens). '
+             'In the delta1 and curve tasks the `BridgeSolver` of a curve (its CVODES memory and the scan for the '
+             'largest admissible delta1) is built once, outside the timing; building it costs '
+             f'{min(setup_us):.0f}-{max(setup_us):.0f} us per curve, and the ratio table also gives the curve task '
+             'with that construction in every call (its cost / the curve\'s bridges added). '
              'munsat times are in-process (best of 3 runs of >= 0.3 s); YADE cheap levels best of 3 calls. '
              'Both are process CPU times (YADE: time.process_time around each call; munsat: '
              'CLOCK_PROCESS_CPUTIME_ID), so that other jobs preempting either side do not count.\n')
@@ -354,42 +384,61 @@ def write_md(path, started, elapsed, load_before, exe, args, yade_levels, m1, m2
     L.append('|---|---|---|---|---|---|---|---|')
     for lev in yade_levels:
         e = lev['worst_rel_err']
-        L.append(f"| YADE | delta1 | deltaZ {lev['deltaZ']:.0e} | {lev['seconds_per_bridge'] * 1e3:.3g} ms | {e[0]:.1e} | "
+        L.append(f"| YADE | delta1 (curve) | deltaZ {lev['deltaZ']:.0e} | {lev['seconds_per_bridge'] * 1e3:.3g} ms | {e[0]:.1e} | "
                  f"{e[1]:.1e} | {e[2]:.1e} | {max(e):.1e} |")
-    for name, pts in (('delta1', m1), ('gap', m2)):
+    for name, pts in (('delta1 (curve)', m3), ('delta1', m1), ('gap', m2)):
         for p in pts:
             e = p['errs']
             L.append(f"| munsat | {name} | rel_tol {p['rel_tol']:.0e} | {p['seconds'] * 1e6:.3g} us | {e[0]:.1e} | "
                      f"{e[1]:.1e} | {e[2]:.1e} | {p['worst']:.1e} |")
     L.append('')
+    cmp = [(a['rel_tol'], a['worst'] / b['worst']) for a, b in zip(m3, m1) if b['worst'] > 0]
+    L.append('Batched against single solves at the same rel_tol: worst error ratio (curve / single) ' +
+             ', '.join(f"{x:.2g} at {t:.0e}" for t, x in cmp) +
+             f"; worst identity residual of the curve task {max(p['identity'] for p in m3):.1e} at "
+             f"rel_tol {m3[0]['rel_tol']:.0e}, {m3[-1]['identity']:.1e} at {m3[-1]['rel_tol']:.0e}. "
+             'The batch\'s local error test is applied to each bridge separately (the largest over the bridges of '
+             'the single solve\'s norm, not one WRMS norm over all bridges); the achieved global errors still differ '
+             'from single solves\' (ratios above: the step sequence is common to the curve, set by its hardest '
+             'bridge, and at loose tolerances the achieved error is erratic), so the bench picks the tolerance by '
+             'achieved error, never by rel_tol.\n')
     L.append('## Speed ratio at equal or better accuracy\n')
     L.append('For each YADE deltaZ, the cheapest munsat tolerance whose worst error is at most YADE\'s, and so is '
              'the worst error of every tighter tolerance of the sweep (no isolated lucky tolerance):\n')
-    L.append('| YADE deltaZ | YADE time | YADE worst | munsat rel_tol | munsat time | munsat worst | ratio (delta1 task) | ratio at exactly equal error (interpolated) | ratio (gap task) |')
-    L.append('|---|---|---|---|---|---|---|---|---|')
-    for rr in ratios:
-        rg = next((x for x in ratios_gap if x['deltaZ'] == rr['deltaZ']), None)
+    L.append('| YADE deltaZ | YADE time | YADE worst | munsat rel_tol (curve) | munsat time (curve) | munsat worst (curve) | '
+             '**ratio (delta1 (curve) task)** | ratio at exactly equal error (interpolated) | ratio (curve, solver built '
+             'in every call) | ratio (delta1 task, single solves) | ratio (gap task) |')
+    L.append('|---|---|---|---|---|---|---|---|---|---|---|')
+    for rr in ratios_curve:
+        def at(lst):
+            return next((x for x in lst if x['deltaZ'] == rr['deltaZ']), None)
+        rs, r1, rg = at(ratios_curve_setup), at(ratios), at(ratios_gap)
         L.append(f"| {rr['deltaZ']:.0e} | {rr['yade_seconds'] * 1e3:.3g} ms | {rr['yade_worst']:.1e} | "
                  f"{rr['munsat_rel_tol']:.0e} | {rr['munsat_seconds'] * 1e6:.3g} us | {rr['munsat_worst']:.1e} | "
-                 f"{rr['ratio']:,.0f} | " + (f"{rr['ratio_interpolated']:,.0f}" if rr['ratio_interpolated'] else '-') +
-                 f" | {rg['ratio']:,.0f} |" if rg else '')
-    if ratios:
-        lo = min(ratios, key=lambda x: x['ratio'])
-        L.append(f"\nSmallest ratio over YADE's levels: **{lo['ratio']:,.0f}x** (deltaZ {lo['deltaZ']:.0e}, "
-                 f"delta1 task)" + (f"; gap task: **{min(x['ratio'] for x in ratios_gap):,.0f}x**." if ratios_gap else '.'))
-        big = [x for x in ratios if x['ratio'] >= 1000]
-        small = [x for x in ratios if x['ratio'] < 1000]
-        if big:
-            L.append(f"\nmunsat is at least 1000 times faster per bridge, at equal or better accuracy, than YADE at "
-                     f"deltaZ <= {max(x['deltaZ'] for x in big):.0e} (" +
-                     ("including" if any(abs(x['deltaZ'] - 2e-6) < 1e-12 for x in big) else "not including") +
-                     " YADE's default 2e-6 of writesCapFile.m): " +
-                     ', '.join(f"{x['ratio']:,.0f}x at {x['deltaZ']:.0e}" for x in big) + '.' +
-                     (" At YADE's coarser settings (" + ', '.join(f"{x['deltaZ']:.0e}: worst error "
-                      f"{x['yade_worst']:.1e}, {x['ratio']:,.0f}x" for x in small) +
-                      ") the ratio is below 1000: munsat's cost per bridge does not fall below its floor of "
-                      f"{min(p['seconds'] for p in m1) * 1e6:.0f} us (rel_tol {MUNSAT_TOLS[0]:.0e}) however loose the "
-                      "tolerance." if small else ''))
+                 f"**{rr['ratio']:,.0f}** | " + (f"{rr['ratio_interpolated']:,.0f}" if rr['ratio_interpolated'] else '-') +
+                 ' | ' + (f"{rs['ratio']:,.0f}" if rs else '-') + ' | ' + (f"{r1['ratio']:,.0f}" if r1 else '-') +
+                 ' | ' + (f"{rg['ratio']:,.0f}" if rg else '-') + ' |')
+    if ratios_curve:
+        lo = min(ratios_curve, key=lambda x: x['ratio'])
+        L.append(f"\nSmallest ratio over YADE's levels: **{lo['ratio']:,.0f}x** (deltaZ {lo['deltaZ']:.0e}, delta1 (curve) "
+                 f"task); with the solver built in every call {min(x['ratio'] for x in ratios_curve_setup):,.0f}x; "
+                 f"single solves (delta1 task) {min(x['ratio'] for x in ratios):,.0f}x; gap task "
+                 f"{min(x['ratio'] for x in ratios_gap):,.0f}x.")
+        big = [x for x in ratios_curve if x['ratio'] >= 1000]
+        small = [x for x in ratios_curve if x['ratio'] < 1000]
+        if big and not small:
+            L.append("\nIn the delta1 (curve) task munsat is at least 1000 times faster per bridge, at equal or better "
+                     "accuracy, than YADE at every deltaZ of this run: " +
+                     ', '.join(f"{x['ratio']:,.0f}x at {x['deltaZ']:.0e}" for x in ratios_curve) + '.')
+        elif big:
+            L.append("\nIn the delta1 (curve) task munsat is at least 1000 times faster per bridge, at equal or better "
+                     "accuracy, than YADE at " + ', '.join(f"{x['deltaZ']:.0e} ({x['ratio']:,.0f}x)" for x in big) +
+                     "; not at " + ', '.join(f"{x['deltaZ']:.0e} (worst error {x['yade_worst']:.1e}: {x['ratio']:,.0f}x, "
+                                             f"munsat {x['munsat_seconds'] * 1e6:.2f} us per bridge at rel_tol "
+                                             f"{x['munsat_rel_tol']:.0e})" for x in small) +
+                     f". The loosest tolerance (rel_tol {MUNSAT_TOLS[0]:.0e}) costs "
+                     f"{min(p['seconds'] for p in m3) * 1e6:.2f} us per bridge in the curve task, worst error "
+                     f"{m3[0]['worst']:.1e}.")
         else:
             L.append("\nAt none of this run's YADE settings is munsat 1000 times faster at equal or better accuracy.")
     L.append('\n## The reference\n')

@@ -7,6 +7,10 @@
 //         "families": [{"r":, "theta_deg":, "ustar":, "delta1_deg": [...], "query_gaps": [...]}]}
 // For each tolerance, two tasks on the same bridges:
 //  - "delta1" mode (the task of YADE's solveLiqBridge): BridgeSolver::solve_delta1 at each delta1;
+//  - "curve" mode (the task of YADE's solveLaplace_uc call: one (r, theta, u*) and its list of
+//    delta1): BridgeSolver::solve_delta1_batch on each family's delta1 list, exactly the list and
+//    count given (one CVODES integration per curve); errors measured as in delta1 mode; the
+//    BridgeSolver's construction per curve is timed separately ("seconds_per_solver_setup");
 //  - "gap" mode (the task of a table): BridgeFamily per (r, theta, u*) curve, then
 //    stable_at_gap at each reference gap; the family's construction (rupture location) is timed
 //    separately and also reported amortised over the curve's bridges of this sweep.
@@ -168,6 +172,24 @@ int main(int argc, char** argv) {
             for (double d1 : families[i].delta1_deg) sink = sink + solvers[i].solve_delta1(d1 * kDeg).volume;
         },
         n_bridges, min_seconds, trials);
+    // curve mode: one batched integration per family, over exactly that family's delta1 list
+    std::vector<std::vector<double>> d1_rad(families.size());
+    for (std::size_t i = 0; i < families.size(); ++i)
+      for (double d1 : families[i].delta1_deg) d1_rad[i].push_back(d1 * kDeg);
+    const double t_curve = time_per_call(
+        [&] {
+          for (std::size_t i = 0; i < families.size(); ++i)
+            for (const BridgeProperties& b : solvers[i].solve_delta1_batch(d1_rad[i])) sink = sink + b.volume;
+        },
+        n_bridges, min_seconds, trials);
+    // the solver's construction per curve (CVODES memory, the admissible-delta1 scan): excluded from the
+    // delta1 and curve modes, whose solvers are built once per curve; reported so that a curve call
+    // from scratch can be costed too
+    const double t_solver_setup = time_per_call(
+        [&] {
+          for (const auto& f : families) sink = sink + BridgeSolver(f.p, acc).max_delta1();
+        },
+        families.size(), min_seconds, trials);
     // family construction (rupture location), per curve
     const double t_family = time_per_call(
         [&] {
@@ -188,10 +210,11 @@ int main(int argc, char** argv) {
         n_bridges, min_seconds, trials);
 
     // accuracy
-    double worst_d1[3] = {0, 0, 0}, worst_gap[3] = {0, 0, 0};  // gap, volume, force
-    double worst_identity = 0.0;
+    double worst_d1[3] = {0, 0, 0}, worst_gap[3] = {0, 0, 0}, worst_curve[3] = {0, 0, 0};  // gap, volume, force
+    double worst_identity = 0.0, worst_identity_curve = 0.0;
     json bridges = json::array();
     for (std::size_t i = 0; i < families.size(); ++i) {
+      const std::vector<BridgeProperties> curve = solvers[i].solve_delta1_batch(d1_rad[i]);
       for (std::size_t k = 0; k < families[i].delta1_deg.size(); ++k) {
         const BridgeProperties& rb = ref_bridges[i][k];
         const BridgeProperties b = solvers[i].solve_delta1(families[i].delta1_deg[k] * kDeg);
@@ -199,6 +222,12 @@ int main(int argc, char** argv) {
         const double e1[3] = {rel(b.gap, rb.gap), rg ? rel(b.volume, rg->volume) : NAN,
                               rg ? rel(b.force, rg->force) : NAN};
         worst_identity = std::max(worst_identity, b.identity_residual);
+        // curve mode: the same error metric on the batch's bridge k
+        const BridgeProperties& c = curve[k];
+        const auto rc = ref_at_gap(i, c.gap);
+        const double e3[3] = {rel(c.gap, rb.gap), rc ? rel(c.volume, rc->volume) : NAN,
+                              rc ? rel(c.force, rc->force) : NAN};
+        worst_identity_curve = std::max(worst_identity_curve, c.identity_residual);
         const auto g = fams[i].stable_at_gap(rb.gap);
         double e2[3] = {NAN, NAN, NAN};
         if (g) {
@@ -210,23 +239,31 @@ int main(int argc, char** argv) {
         for (int q = 0; q < 3; ++q) {
           worst_d1[q] = std::isnan(e1[q]) ? INFINITY : std::max(worst_d1[q], e1[q]);
           worst_gap[q] = std::isnan(e2[q]) ? INFINITY : std::max(worst_gap[q], e2[q]);
+          worst_curve[q] = std::isnan(e3[q]) ? INFINITY : std::max(worst_curve[q], e3[q]);
         }
         bridges.push_back(json{{"family", i},
                                {"delta1_deg", families[i].delta1_deg[k]},
                                {"delta1_mode", bridge_json(b)},
                                {"delta1_mode_rel_err", {e1[0], e1[1], e1[2]}},
+                               {"curve_mode", bridge_json(c)},
+                               {"curve_mode_rel_err", {e3[0], e3[1], e3[2]}},
                                {"gap_mode_rel_err", {e2[0], e2[1], e2[2]}}});
       }
     }
     runs.push_back(json{{"rel_tol", tol},
                         {"seconds_per_bridge_delta1_mode", t_delta1},
                         {"seconds_per_bridge_gap_mode", t_gap},
+                        {"seconds_per_bridge_curve_mode", t_curve},
+                        {"worst_rel_err_curve_mode", {worst_curve[0], worst_curve[1], worst_curve[2]}},
+                        {"worst_identity_residual_curve_mode", worst_identity_curve},
                         {"seconds_per_family", t_family},
+                        {"seconds_per_solver_setup", t_solver_setup},
                         {"worst_rel_err_delta1_mode", {worst_d1[0], worst_d1[1], worst_d1[2]}},
                         {"worst_rel_err_gap_mode", {worst_gap[0], worst_gap[1], worst_gap[2]}},
                         {"worst_identity_residual", worst_identity},
                         {"bridges", bridges}});
-    std::cerr << "time_solver: rel_tol " << tol << ": " << t_delta1 * 1e6 << " us/bridge (delta1), "
+    std::cerr << "time_solver: rel_tol " << tol << ": " << t_delta1 * 1e6 << " us/bridge (delta1), " << t_curve * 1e6
+              << " us/bridge (curve), "
               << t_gap * 1e6 << " us/bridge (gap), " << t_family * 1e6 << " us/family\n";
   }
   std::cout << json{{"reference_tol", ref_tol}, {"bridges", n_bridges}, {"reference", ref_out}, {"runs", runs}}.dump(1)

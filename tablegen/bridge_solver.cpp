@@ -197,6 +197,10 @@ BridgeSolution BridgeSolver::solve(double delta1_rad) const {
 }
 
 std::vector<BridgeSolution> BridgeSolver::solve_batch(std::span<const double> delta1s_rad) const {
+  return batch(delta1s_rad, true);
+}
+
+std::vector<BridgeSolution> BridgeSolver::batch(std::span<const double> delta1s_rad, bool family_derivatives) const {
   if (delta1s_rad.empty()) return {};
   for (std::size_t k = 0; k < delta1s_rad.size(); ++k)
     check_delta1(delta1s_rad[k], fmt::format("entry {} of {} of the batch: ", k, delta1s_rad.size()).c_str());
@@ -209,7 +213,7 @@ std::vector<BridgeSolution> BridgeSolver::solve_batch(std::span<const double> de
     segments.push_back(setups.back().segment);
   }
   std::vector<MeridianIntegrals> m(segments.size());
-  work_->integrator.integrate_batch(segments, p_.ustar, acc_.rel_tol, m);
+  work_->integrator.integrate_batch(segments, p_.ustar, acc_.rel_tol, m, family_derivatives);
   solve_count_ += static_cast<long>(segments.size());
   std::vector<BridgeSolution> out;
   out.reserve(segments.size());
@@ -220,7 +224,8 @@ std::vector<BridgeSolution> BridgeSolver::solve_batch(std::span<const double> de
 std::vector<BridgeProperties> BridgeSolver::solve_delta1_batch(std::span<const double> delta1s_rad) const {
   std::vector<BridgeProperties> out;
   out.reserve(delta1s_rad.size());
-  for (const BridgeSolution& s : solve_batch(delta1s_rad)) out.push_back(s.properties);
+  // The records only: without the two F-derivative integrals (5 entries per bridge instead of 7).
+  for (const BridgeSolution& s : batch(delta1s_rad, false)) out.push_back(s.properties);
   return out;
 }
 

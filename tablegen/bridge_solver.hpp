@@ -92,6 +92,9 @@ class BridgeSolver {
   // delta1, in the order given (steps: the batch's step count). All delta1s are checked before any
   // integration: an inadmissible one throws munsat::InputError naming its value and its index.
   std::vector<BridgeSolution> solve_batch(std::span<const double> delta1s_rad) const;
+  // The records only (as solve_delta1 per delta1): leaves out the two integrals that only the
+  // derivatives along the family need (dgap_ddelta1, dvolume_ddelta1), so 5 integrated and
+  // error-controlled entries per bridge instead of 7.
   std::vector<BridgeProperties> solve_delta1_batch(std::span<const double> delta1s_rad) const;
   // Largest admissible delta1 (rad) for this (r, theta, u*) (see the header comment).
   double max_delta1() const { return max_delta1_; }
@@ -112,6 +115,7 @@ class BridgeSolver {
   struct Setup;
   void check_delta1(double delta1_rad, const char* where) const;
   Setup setup(double delta1_rad) const;
+  std::vector<BridgeSolution> batch(std::span<const double> delta1s_rad, bool family_derivatives) const;
   BridgeSolution finish(const Setup& st, const MeridianIntegrals& m) const;  // CVODES memory, reused by every solve
 };
 

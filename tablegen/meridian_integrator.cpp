@@ -62,27 +62,31 @@ namespace vectorised {
 // quadrature errors) (CVODES with error-controlled quadratures takes the larger of the state and the
 // quadrature norms). This norm is the largest of that same quantity over the N bridges, so every
 // bridge meets the local error test of a single solve (for N = 1 it is the single solve's norm).
+// B = 7 with the two F-derivative integrals, 5 without (MeridianIntegrator::integrate_batch).
 constexpr int kBlock = kStates + kQuadratures;
+constexpr int kBlockNoDerivatives = kBlock - 2;
+template <int B>
 MUNSAT_SCALAR_LOOP double per_bridge_max_norm(N_Vector x, N_Vector w) {
   const sunindextype n = NV_LENGTH_S(x);
   const double* xd = NV_DATA_S(x);
   const double* wd = NV_DATA_S(w);
   double worst = 0.0;  // squared
-  for (sunindextype i = 0; i < n; i += kBlock) {
+  for (sunindextype i = 0; i < n; i += B) {
     const double pz = xd[i] * wd[i];
     double sum = 0.0;
-    for (int j = 1; j < kBlock; ++j) {
+    for (int j = 1; j < B; ++j) {
       const double p = xd[i + j] * wd[i + j];
       sum += p * p;
     }
-    worst = std::max({worst, pz * pz, sum / static_cast<double>(kQuadratures)});
+    worst = std::max({worst, pz * pz, sum / static_cast<double>(B - 1)});
   }
   return std::sqrt(worst);
 }
 
+template <int B>
 void use_batch_kernels(N_Vector v) {
   vectorised::use_lean_kernels(v);
-  v->ops->nvwrmsnorm = &per_bridge_max_norm;
+  v->ops->nvwrmsnorm = &per_bridge_max_norm<B>;
   // The fused array version would apply the plain WRMS norm; without it SUNDIALS loops over
   // nvwrmsnorm. The masked norm (constraints, not used here) is disabled rather than left plain.
   v->ops->nvwrmsnormvectorarray = nullptr;
@@ -213,6 +217,7 @@ struct MeridianIntegrator::Impl {
 // same as a single integrate()'s (per_bridge_max_norm).
 struct MeridianIntegrator::Batch {
   int n = 0;
+  int block = kBlock;  // entries per bridge: z, then the integrals (kBlockNoDerivatives: without dL/dF, dV/dF)
   SUNContext context = nullptr;
   void* cvode = nullptr;
   N_Vector y = nullptr, abs_tol = nullptr;
@@ -229,13 +234,14 @@ struct MeridianIntegrator::Batch {
       const double c = std::cos(psi), s = std::sin(psi);
       if (!(c > 0.0)) return 1;  // recoverable: CVODES retries with a smaller step
       const double rho = rho_of(c, self->force[k], self->ustar);
-      double* o = out + kBlock * k;
-      double rates[2];
+      const int block = self->block;
+      double* o = out + block * k;
+      double rates[2], q[kQuadratures];
       state_rates_cs(c, s, rho, self->ustar, rates);
-      quadrature_rates_cs(c, s, rho, self->ustar, o + 1);
+      quadrature_rates_cs(c, s, rho, self->ustar, q);
       const double h = self->span[k];
       o[0] = h * rates[0];
-      for (int j = 1; j < kBlock; ++j) o[j] *= h;
+      for (int j = 1; j < block; ++j) o[j] = h * q[j - 1];
     }
     return 0;
   }
@@ -243,13 +249,18 @@ struct MeridianIntegrator::Batch {
     static_cast<Batch*>(data)->last_message = std::string(module) + "." + function + ": " + msg;
   }
 
-  explicit Batch(int count) : n(count), psi0(count), span(count), force(count) {
+  Batch(int count, int entries) : n(count), block(entries), psi0(count), span(count), force(count) {
     check_flag(SUNContext_Create(nullptr, &context), "SUNContext_Create", "");
-    y = check_pointer(N_VNew_Serial(kBlock * n, context), "N_VNew_Serial");
-    abs_tol = check_pointer(N_VNew_Serial(kBlock * n, context), "N_VNew_Serial");
+    y = check_pointer(N_VNew_Serial(block * n, context), "N_VNew_Serial");
+    abs_tol = check_pointer(N_VNew_Serial(block * n, context), "N_VNew_Serial");
     check_flag(N_VEnableFusedOps_Serial(y, SUNTRUE), "N_VEnableFusedOps_Serial", "");
-    use_batch_kernels(y);
-    use_batch_kernels(abs_tol);
+    if (block == kBlock) {
+      use_batch_kernels<kBlock>(y);
+      use_batch_kernels<kBlock>(abs_tol);
+    } else {
+      use_batch_kernels<kBlockNoDerivatives>(y);
+      use_batch_kernels<kBlockNoDerivatives>(abs_tol);
+    }
     N_VConst(0.0, y);
     N_VConst(1e-12, abs_tol);
     cvode = check_pointer(CVodeCreate(CV_ADAMS, context), "CVodeCreate");
@@ -329,7 +340,7 @@ MeridianIntegrals MeridianIntegrator::integrate(double psi0_rad, double psi1_rad
 }
 
 void MeridianIntegrator::integrate_batch(std::span<const MeridianSegment> segments, double ustar, double rel_tol,
-                                         std::span<MeridianIntegrals> out) {
+                                         std::span<MeridianIntegrals> out, bool family_derivatives) {
   if (segments.empty() || out.size() != segments.size() || !(ustar >= 0.0)) {
     throw std::invalid_argument("MeridianIntegrator::integrate_batch: needs at least one segment, one output per segment, u* >= 0");
   }
@@ -340,9 +351,10 @@ void MeridianIntegrator::integrate_batch(std::span<const MeridianSegment> segmen
     }
   }
   const int n = static_cast<int>(segments.size());
-  if (!batch_ || batch_->n != n) {
+  const int block = family_derivatives ? kBlock : kBlockNoDerivatives;
+  if (!batch_ || batch_->n != n || batch_->block != block) {
     batch_.reset();
-    batch_ = std::make_unique<Batch>(n);
+    batch_ = std::make_unique<Batch>(n, block);
   }
   Batch& b = *batch_;
   b.ustar = ustar;
@@ -355,9 +367,9 @@ void MeridianIntegrator::integrate_batch(std::span<const MeridianSegment> segmen
     b.span[k] = seg.psi1 - seg.psi0;
     b.force[k] = seg.force;
     // The same absolute tolerances as a single integrate() (the integrals are the same numbers in t).
-    for (int j = 0; j < kBlock; ++j) {
-      y[kBlock * k + j] = 0.0;
-      atol[kBlock * k + j] = rel_tol * kAbsFraction * seg.integral_scale[j];
+    for (int j = 0; j < block; ++j) {
+      y[block * k + j] = 0.0;
+      atol[block * k + j] = rel_tol * kAbsFraction * seg.integral_scale[j];
     }
   }
 
@@ -373,7 +385,7 @@ void MeridianIntegrator::integrate_batch(std::span<const MeridianSegment> segmen
   check_flag(CVodeGetNumSteps(b.cvode, &steps), "CVodeGetNumSteps", b.last_message);
 
   for (int k = 0; k < n; ++k) {
-    const double* yk = y + kBlock * k;
+    const double* yk = y + block * k;
     MeridianIntegrals& o = out[k];
     o.axial_length = yk[0];
     o.rho_end = rho_of(std::cos(segments[k].psi1), segments[k].force, ustar);
@@ -381,8 +393,8 @@ void MeridianIntegrator::integrate_batch(std::span<const MeridianSegment> segmen
     o.area = yk[2];
     o.saw_axial = yk[3];
     o.saw_transverse = yk[4];
-    o.dlength_dforce = yk[5];
-    o.dvolume_dforce = yk[6];
+    o.dlength_dforce = family_derivatives ? yk[5] : std::numeric_limits<double>::quiet_NaN();
+    o.dvolume_dforce = family_derivatives ? yk[6] : std::numeric_limits<double>::quiet_NaN();
     o.steps = steps;
   }
 }

@@ -66,9 +66,12 @@ class MeridianIntegrator {
   // uses), not the WRMS norm over all 7N entries (which would let one bridge's error hide among the
   // others'), so every bridge meets the same local error test as in a single solve; the common step
   // is the one the hardest bridge needs. out.size() == segments.size(); out[k].steps is the batch's
-  // step count. Throws as integrate(), std::invalid_argument naming the offending entry.
+  // step count. family_derivatives = false leaves out the two F-derivative integrals (dlength_dforce,
+  // dvolume_dforce: NaN in out), i.e. integrates and error-controls 5 entries per bridge instead of 7
+  // (for callers that need the bridges, not d/d delta1 along the family). Throws as integrate(),
+  // std::invalid_argument naming the offending entry.
   void integrate_batch(std::span<const MeridianSegment> segments, double ustar, double rel_tol,
-                       std::span<MeridianIntegrals> out);
+                       std::span<MeridianIntegrals> out, bool family_derivatives = true);
 
   // rho(psi) from the first integral: 2 F* / (cos psi + sqrt(cos^2 psi + 2 u* F*)).
   static double rho_at(double psi, double force, double ustar);

@@ -273,18 +273,20 @@ TEST(BridgeSolver, RejectsBadParametersAndFillingAngles) {
 
 // Largest relative difference between two solves of the same bridge (as worst_deviation, plus the
 // derivatives along the family).
-double worst_difference(const BridgeSolution& s, const BridgeSolution& t) {
+double worst_difference(const BridgeSolution& s, const BridgeSolution& t, bool with_derivatives = true) {
   const auto& a = s.properties;
   const auto& b = t.properties;
   auto tensor = [](const munsat::AxialTensor& x, const munsat::AxialTensor& y) {
     const double scale = std::max(std::fabs(y.axial), std::fabs(y.transverse));
     return std::max(relative(x.axial, y.axial, scale), relative(x.transverse, y.transverse, scale));
   };
+  const double derivatives = with_derivatives ? std::max(relative(s.dgap_ddelta1, t.dgap_ddelta1, 1.0),
+                                                         relative(s.dvolume_ddelta1, t.dvolume_ddelta1, std::fabs(b.volume)))
+                                              : 0.0;
   return std::max({relative(a.gap, b.gap, t.axial_length), relative(a.volume, b.volume), relative(a.force, b.force),
                    relative(a.delta2_deg, b.delta2_deg), relative(a.area, b.area), relative(a.energy, b.energy, b.area),
                    tensor(a.mu_Vw, b.mu_Vw), tensor(a.mu_Ssw, b.mu_Ssw), tensor(a.mu_Saw, b.mu_Saw),
-                   tensor(a.mu_Gamma, b.mu_Gamma), relative(s.dgap_ddelta1, t.dgap_ddelta1, 1.0),
-                   relative(s.dvolume_ddelta1, t.dvolume_ddelta1, std::fabs(b.volume))});
+                   tensor(a.mu_Gamma, b.mu_Gamma), derivatives});
 }
 
 // The batched curve (one CVODES integration for a list of filling angles) against single solves and
@@ -306,7 +308,13 @@ TEST(BridgeSolverBatch, AgreesWithSingleSolvesAndTheReference) {
       EXPECT_LT(e_ref, 1e-8) << "r " << r << " theta " << theta << " u* " << ustar << " delta1 " << d1s[k] / deg;
       EXPECT_LT(e_single, 1e-8) << "r " << r << " theta " << theta << " u* " << ustar << " delta1 " << d1s[k] / deg;
       EXPECT_LE(batch[k].properties.identity_residual, 1e-9);
-      EXPECT_EQ(records[k].volume, batch[k].properties.volume);
+      // The records-only batch (without the two F-derivative integrals: 5 entries per bridge, not 7).
+      BridgeSolution record{};
+      record.properties = records[k];
+      record.axial_length = batch[k].axial_length;
+      EXPECT_LT(worst_deviation(record, ref.at_delta1(d1s[k])), 1e-8) << "records-only, r " << r << " u* " << ustar;
+      EXPECT_LT(worst_difference(record, batch[k], false), 1e-8) << "records-only vs batch, r " << r << " u* " << ustar;
+      EXPECT_LE(records[k].identity_residual, 1e-9);
       EXPECT_EQ(records[k].delta1_deg, d1s[k] / deg);
       worst_ref = std::max(worst_ref, e_ref);
       worst_single = std::max(worst_single, e_single);
@@ -329,10 +337,17 @@ TEST(BridgeSolverBatch, PerBridgeErrorIsControlledAsInASingleSolve) {
       std::vector<double> d1s;
       for (double fraction : {0.1, 0.3, 0.5}) d1s.push_back(fraction * solver.max_delta1());
       const auto batch = solver.solve_batch(d1s);
+      const auto records = solver.solve_delta1_batch(d1s);
       for (std::size_t k = 0; k < d1s.size(); ++k) {
+        const BridgeSolution single = solver.solve(d1s[k]);
         const double e_batch = worst_deviation(batch[k], ref.at_delta1(d1s[k]));
-        const double e_single = worst_deviation(solver.solve(d1s[k]), ref.at_delta1(d1s[k]));
+        const double e_single = worst_deviation(single, ref.at_delta1(d1s[k]));
         EXPECT_LT(e_batch, std::max(3.0 * e_single, 1e-12)) << "tol " << tol << " r " << r << " u* " << ustar;
+        BridgeSolution record{};
+        record.properties = records[k];
+        record.axial_length = single.axial_length;
+        const double e_record = worst_deviation(record, ref.at_delta1(d1s[k]));
+        EXPECT_LT(e_record, std::max(3.0 * e_single, 1e-12)) << "records-only, tol " << tol << " r " << r << " u* " << ustar;
       }
     }
   }

@@ -51,8 +51,19 @@ void validate(const BridgeParameters& p) {
     throw InputError("ustar", number(p.ustar), "allowed ustar >= 0 (u_c R2 / gamma), finite");
 }
 
+// Everything about one bridge that precedes the meridian integration (explicit in delta1).
+struct BridgeSolver::Setup {
+  double d1 = 0.0, d2 = 0.0, force = 0.0, psi0 = 0.0, psi1 = 0.0, neck = 0.0;
+  double s0[2]{}, s1[2]{}, q0[6]{}, q1[6]{};  // end integrands (tolerances, family derivatives)
+  MeridianSegment segment;
+};
+
 struct BridgeSolver::Workspace {
   MeridianIntegrator integrator;
+  // scratch of the batch solves (reused: no allocation per curve but the returned vector)
+  std::vector<Setup> setups;
+  std::vector<MeridianSegment> segments;
+  std::vector<MeridianIntegrals> integrals;
 };
 
 BridgeSolver::BridgeSolver(BridgeParameters p, SolverAccuracy acc)
@@ -131,15 +142,10 @@ double BridgeSolver::delta2_from_force(double force) const {
 
 BridgeProperties BridgeSolver::solve_delta1(double delta1_rad) const { return solve(delta1_rad).properties; }
 
-// Everything about one bridge that precedes the meridian integration (explicit in delta1).
-struct BridgeSolver::Setup {
-  double d1 = 0.0, d2 = 0.0, force = 0.0, psi0 = 0.0, psi1 = 0.0, neck = 0.0;
-  double s0[2]{}, s1[2]{}, q0[6]{}, q1[6]{};  // end integrands (tolerances, family derivatives)
-  MeridianSegment segment;
-};
-
-void BridgeSolver::check_delta1(double delta1_rad, const char* where) const {
+// index < 0: a single solve; otherwise entry `index` of a batch of `count` (named in the message).
+void BridgeSolver::check_delta1(double delta1_rad, long index, std::size_t count) const {
   if (!(delta1_rad > 0.0 && delta1_rad <= max_delta1_ * (1.0 + 1e-14))) {
+    const std::string where = index < 0 ? "" : fmt::format("entry {} of {} of the batch: ", index, count);
     throw InputError("delta1", number(delta1_rad / kDegree),
                      fmt::format("{}allowed 0 < delta1 <= {} deg for r = {}, theta = {} deg, ustar = {} "
                                  "(the meridian must stay a graph: psi in (-90, 90) deg, psi0 < psi1)",
@@ -186,7 +192,7 @@ BridgeSolver::Setup BridgeSolver::setup(double delta1_rad) const {
 }
 
 BridgeSolution BridgeSolver::solve(double delta1_rad) const {
-  check_delta1(delta1_rad, "");
+  check_delta1(delta1_rad, -1, 1);
   const Setup st = setup(delta1_rad);
   MeridianTolerances tol;
   tol.rel_tol = acc_.rel_tol;
@@ -196,36 +202,37 @@ BridgeSolution BridgeSolver::solve(double delta1_rad) const {
   return finish(st, m);
 }
 
-std::vector<BridgeSolution> BridgeSolver::solve_batch(std::span<const double> delta1s_rad) const {
-  return batch(delta1s_rad, true);
+template <class Out, class Record>
+void BridgeSolver::batch(std::span<const double> delta1s_rad, bool family_derivatives, std::vector<Out>& out,
+                         Record&& record) const {
+  out.clear();
+  if (delta1s_rad.empty()) return;
+  for (std::size_t k = 0; k < delta1s_rad.size(); ++k)
+    check_delta1(delta1s_rad[k], static_cast<long>(k), delta1s_rad.size());
+  Workspace& w = *work_;
+  w.setups.clear();
+  w.segments.clear();
+  for (double d1 : delta1s_rad) {
+    w.setups.push_back(setup(d1));
+    w.segments.push_back(w.setups.back().segment);
+  }
+  w.integrals.resize(w.segments.size());
+  w.integrator.integrate_batch(w.segments, p_.ustar, acc_.rel_tol, w.integrals, family_derivatives);
+  solve_count_ += static_cast<long>(w.segments.size());
+  out.reserve(w.segments.size());
+  for (std::size_t k = 0; k < w.segments.size(); ++k) out.push_back(record(finish(w.setups[k], w.integrals[k])));
 }
 
-std::vector<BridgeSolution> BridgeSolver::batch(std::span<const double> delta1s_rad, bool family_derivatives) const {
-  if (delta1s_rad.empty()) return {};
-  for (std::size_t k = 0; k < delta1s_rad.size(); ++k)
-    check_delta1(delta1s_rad[k], fmt::format("entry {} of {} of the batch: ", k, delta1s_rad.size()).c_str());
-  std::vector<Setup> setups;
-  setups.reserve(delta1s_rad.size());
-  std::vector<MeridianSegment> segments;
-  segments.reserve(delta1s_rad.size());
-  for (double d1 : delta1s_rad) {
-    setups.push_back(setup(d1));
-    segments.push_back(setups.back().segment);
-  }
-  std::vector<MeridianIntegrals> m(segments.size());
-  work_->integrator.integrate_batch(segments, p_.ustar, acc_.rel_tol, m, family_derivatives);
-  solve_count_ += static_cast<long>(segments.size());
+std::vector<BridgeSolution> BridgeSolver::solve_batch(std::span<const double> delta1s_rad) const {
   std::vector<BridgeSolution> out;
-  out.reserve(segments.size());
-  for (std::size_t k = 0; k < segments.size(); ++k) out.push_back(finish(setups[k], m[k]));
+  batch(delta1s_rad, true, out, [](BridgeSolution&& s) { return std::move(s); });
   return out;
 }
 
 std::vector<BridgeProperties> BridgeSolver::solve_delta1_batch(std::span<const double> delta1s_rad) const {
-  std::vector<BridgeProperties> out;
-  out.reserve(delta1s_rad.size());
   // The records only: without the two F-derivative integrals (5 entries per bridge instead of 7).
-  for (const BridgeSolution& s : batch(delta1s_rad, false)) out.push_back(s.properties);
+  std::vector<BridgeProperties> out;
+  batch(delta1s_rad, false, out, [](BridgeSolution&& s) { return s.properties; });
   return out;
 }
 

@@ -113,9 +113,10 @@ class BridgeSolver {
   struct Workspace;
   std::unique_ptr<Workspace> work_;
   struct Setup;
-  void check_delta1(double delta1_rad, const char* where) const;
+  void check_delta1(double delta1_rad, long index, std::size_t count) const;
   Setup setup(double delta1_rad) const;
-  std::vector<BridgeSolution> batch(std::span<const double> delta1s_rad, bool family_derivatives) const;
+  template <class Out, class Record>
+  void batch(std::span<const double> delta1s_rad, bool family_derivatives, std::vector<Out>& out, Record&& record) const;
   BridgeSolution finish(const Setup& st, const MeridianIntegrals& m) const;  // CVODES memory, reused by every solve
 };
 

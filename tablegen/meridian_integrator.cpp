@@ -93,6 +93,79 @@ void use_batch_kernels(N_Vector v) {
   v->ops->nvwrmsnormmask = nullptr;
 }
 
+// The corrector of a batch (integrate_batch): with right-hand sides that depend on t only, the Adams
+// corrector equation ycor = G(ycor) has G independent of ycor, so one application of CVODES's own
+// fixed-point function G to the zero initial correction (CVODES zeroes it before each solve) is its
+// exact solution. This SUNNonlinearSolver does exactly that and calls CVODES's convergence test
+// once (it sets the correction norm CVODES uses in its error test), skipping the copies and the
+// difference vector of the generic fixed-point solver's iteration. Results are bitwise those of
+// SUNNonlinSol_FixedPoint stopping after its first iterate (ycor - 0 = ycor exactly).
+struct ExplicitCorrector {
+  SUNNonlinSolSysFn sys = nullptr;
+  SUNNonlinSolConvTestFn ctest = nullptr;
+  void* ctest_data = nullptr;
+  long iters = 0, conv_fails = 0;
+};
+ExplicitCorrector& corrector(SUNNonlinearSolver nls) { return *static_cast<ExplicitCorrector*>(nls->content); }
+SUNNonlinearSolver_Type corrector_type(SUNNonlinearSolver) { return SUNNONLINEARSOLVER_FIXEDPOINT; }
+int corrector_initialize(SUNNonlinearSolver) { return SUN_NLS_SUCCESS; }
+int corrector_solve(SUNNonlinearSolver nls, N_Vector, N_Vector ycor, N_Vector w, double tol, booleantype, void* mem) {
+  ExplicitCorrector& c = corrector(nls);
+  c.iters = 1;
+  const int flag = c.sys(ycor, ycor, mem);  // ycor = G(0), in place (G reads ycor before writing)
+  if (flag != SUN_NLS_SUCCESS) return flag;
+  const int test = c.ctest(nls, ycor, ycor, tol, w, c.ctest_data);  // change from the zero guess = ycor
+  if (test == SUN_NLS_CONTINUE) {
+    ++c.conv_fails;
+    return SUN_NLS_CONV_RECVR;
+  }
+  return test;
+}
+int corrector_free(SUNNonlinearSolver nls) {
+  if (nls == nullptr) return SUN_NLS_SUCCESS;
+  delete static_cast<ExplicitCorrector*>(nls->content);
+  nls->content = nullptr;
+  SUNNonlinSolFreeEmpty(nls);
+  return SUN_NLS_SUCCESS;
+}
+int corrector_set_sys(SUNNonlinearSolver nls, SUNNonlinSolSysFn f) {
+  corrector(nls).sys = f;
+  return SUN_NLS_SUCCESS;
+}
+int corrector_set_ctest(SUNNonlinearSolver nls, SUNNonlinSolConvTestFn f, void* data) {
+  corrector(nls).ctest = f;
+  corrector(nls).ctest_data = data;
+  return SUN_NLS_SUCCESS;
+}
+int corrector_set_max_iters(SUNNonlinearSolver, int) { return SUN_NLS_SUCCESS; }
+int corrector_num_iters(SUNNonlinearSolver nls, long* n) {
+  *n = corrector(nls).iters;
+  return SUN_NLS_SUCCESS;
+}
+int corrector_cur_iter(SUNNonlinearSolver, int* m) {
+  *m = 0;
+  return SUN_NLS_SUCCESS;
+}
+int corrector_num_conv_fails(SUNNonlinearSolver nls, long* n) {
+  *n = corrector(nls).conv_fails;
+  return SUN_NLS_SUCCESS;
+}
+SUNNonlinearSolver new_explicit_corrector(SUNContext context) {
+  SUNNonlinearSolver nls = check_pointer(SUNNonlinSolNewEmpty(context), "SUNNonlinSolNewEmpty");
+  nls->content = new ExplicitCorrector();
+  nls->ops->gettype = &corrector_type;
+  nls->ops->initialize = &corrector_initialize;
+  nls->ops->solve = &corrector_solve;
+  nls->ops->free = &corrector_free;
+  nls->ops->setsysfn = &corrector_set_sys;
+  nls->ops->setctestfn = &corrector_set_ctest;
+  nls->ops->setmaxiters = &corrector_set_max_iters;
+  nls->ops->getnumiters = &corrector_num_iters;
+  nls->ops->getcuriter = &corrector_cur_iter;
+  nls->ops->getnumconvfails = &corrector_num_conv_fails;
+  return nls;
+}
+
 // rho(psi) on the meridian from the first integral F* = rho cos psi + u*/2 rho^2: the positive root
 // rho = 2 F* / (cos psi + sqrt(cos^2 psi + 2 u* F*)) (no cancellation for cos psi > 0, u* >= 0).
 double rho_of(double c, double force, double ustar) { return 2.0 * force / (c + std::sqrt(c * c + 2.0 * ustar * force)); }
@@ -105,13 +178,19 @@ void state_rates_cs(double c, double s, double rho, double ustar, double rates[2
   rates[1] = s * ds_dpsi;  // drho/dpsi
 }
 
-void quadrature_rates_cs(double c, double s, double rho, double ustar, double rates[6]) {
+// The first four quadrature integrands (the bridge's integrals, without the two F-derivatives).
+void bridge_rates_cs(double c, double s, double rho, double ustar, double rates[4]) {
   const double denom = c + ustar * rho;
   const double ds_dpsi = rho / denom;
   rates[0] = pi * rho * rho * c * ds_dpsi;        // pi rho^2 dz
   rates[1] = 2.0 * pi * rho * ds_dpsi;            // 2 pi rho ds
   rates[2] = 2.0 * pi * rho * c * c * ds_dpsi;    // 2 pi rho cos^2 psi ds
   rates[3] = pi * rho * (1.0 + s * s) * ds_dpsi;  // pi rho (1 + sin^2 psi) ds
+}
+
+void quadrature_rates_cs(double c, double s, double rho, double ustar, double rates[6]) {
+  const double denom = c + ustar * rho;
+  bridge_rates_cs(c, s, rho, ustar, rates);
   // At fixed psi the first integral F* = rho cos psi + u*/2 rho^2 gives d rho/dF = 1/denom, so
   // d/dF (c rho/denom) = c^2/denom^3 and d/dF (pi c rho^3/denom) = pi c rho^2 (3c + 2u* rho)/denom^3.
   const double inv3 = 1.0 / (denom * denom * denom);
@@ -238,7 +317,11 @@ struct MeridianIntegrator::Batch {
       double* o = out + block * k;
       double rates[2], q[kQuadratures];
       state_rates_cs(c, s, rho, self->ustar, rates);
-      quadrature_rates_cs(c, s, rho, self->ustar, q);
+      if (block == kBlock) {
+        quadrature_rates_cs(c, s, rho, self->ustar, q);
+      } else {
+        bridge_rates_cs(c, s, rho, self->ustar, q);
+      }
       const double h = self->span[k];
       o[0] = h * rates[0];
       for (int j = 1; j < block; ++j) o[j] = h * q[j - 1];
@@ -269,7 +352,7 @@ struct MeridianIntegrator::Batch {
     check_flag(CVodeSetUserData(cvode, this), "CVodeSetUserData", last_message);
     check_flag(CVodeSVtolerances(cvode, 1e-10, abs_tol), "CVodeSVtolerances", last_message);
     check_flag(CVodeSetMaxNumSteps(cvode, kMaxSteps), "CVodeSetMaxNumSteps", last_message);
-    nonlinear_solver = check_pointer(SUNNonlinSol_FixedPoint(y, 0, context), "SUNNonlinSol_FixedPoint");
+    nonlinear_solver = new_explicit_corrector(context);
     check_flag(CVodeSetNonlinearSolver(cvode, nonlinear_solver), "CVodeSetNonlinearSolver", last_message);
     check_flag(CVodeSetNonlinConvCoef(cvode, kNonlinConvCoef), "CVodeSetNonlinConvCoef", last_message);
   }

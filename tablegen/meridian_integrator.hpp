@@ -60,16 +60,20 @@ class MeridianIntegrator {
   // A batch of meridians of one u* (a family's curve) in ONE CVODES integration, so that CVODES's
   // per-step bookkeeping is paid once for all of them: meridian k runs over its own
   // [psi0_k, psi1_k], mapped to a common t in [0, 1] (psi = psi0_k + t (psi1_k - psi0_k), each
-  // right-hand side scaled by the interval length); the state holds the N z's and the quadratures
-  // 6N entries (bridge-major). Error control per bridge: the error norm of a batch vector is the
-  // largest over its bridges of that bridge's weighted RMS norm (the norm a single integrate()
-  // uses), not the WRMS norm over all 7N entries (which would let one bridge's error hide among the
-  // others'), so every bridge meets the same local error test as in a single solve; the common step
-  // is the one the hardest bridge needs. out.size() == segments.size(); out[k].steps is the batch's
-  // step count. family_derivatives = false leaves out the two F-derivative integrals (dlength_dforce,
-  // dvolume_dforce: NaN in out), i.e. integrates and error-controls 5 entries per bridge instead of 7
-  // (for callers that need the bridges, not d/d delta1 along the family). Throws as integrate(),
-  // std::invalid_argument naming the offending entry.
+  // right-hand side scaled by the interval length). One state vector of 7N entries, bridge-major
+  // (z_k and its six integrals: with t-only right-hand sides the integrals are states like z, which
+  // spares CVODES a second Nordsieck array for quadratures), and a corrector that applies the
+  // explicit Adams-Moulton formula once (no fixed-point iteration). Error control per bridge: the
+  // error norm is the largest over the bridges of max(|z error| w, WRMS of its integrals' errors),
+  // the norm a single integrate() applies (CVODES takes the larger of the state and the quadrature
+  // norms), not one WRMS norm over all 7N entries (which would let one bridge's error hide among
+  // the others'); every bridge meets a single solve's local error test, the common step is the one
+  // the hardest bridge needs (so the global errors differ from single solves' by a small factor
+  // either way). out.size() == segments.size(); out[k].steps is the batch's step count.
+  // family_derivatives = false leaves out the two F-derivative integrals (dlength_dforce,
+  // dvolume_dforce: NaN in out), i.e. 5 entries per bridge instead of 7 (for callers that need the
+  // bridges, not d/d delta1 along the family). Throws as integrate(), std::invalid_argument naming
+  // the offending entry.
   void integrate_batch(std::span<const MeridianSegment> segments, double ustar, double rel_tol,
                        std::span<MeridianIntegrals> out, bool family_derivatives = true);
 

@@ -27,6 +27,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/table_lookup.hpp"
+#include "bench/lookup/family_sampling.hpp"
 #include "common/table_reader.hpp"
 #include "tablegen/bridge_family.hpp"
 
@@ -34,16 +35,8 @@ using namespace munsat;
 
 namespace {
 
-double arg(int argc, char** argv, const std::string& k, double def) {
-  for (int i = 1; i + 1 < argc; ++i)
-    if (argv[i] == k) return std::stod(argv[i + 1]);
-  return def;
-}
-std::string sarg(int argc, char** argv, const std::string& k, const std::string& def) {
-  for (int i = 1; i + 1 < argc; ++i)
-    if (argv[i] == k) return argv[i + 1];
-  return def;
-}
+using bench::arg;
+using bench::sarg;
 
 struct Pt {
   double theta, ustar, r, gap;
@@ -60,33 +53,17 @@ int main(int argc, char** argv) {
   }
   try {
     const TableData table = read_table(path);
-    const std::size_t families = std::size_t(arg(argc, argv, "--families", 200));
     const std::size_t gaps = std::size_t(arg(argc, argv, "--gaps", 4));
     const bool contact_only = arg(argc, argv, "--contact-only", 0) != 0;
-    const unsigned seed = unsigned(arg(argc, argv, "--seed", 1));
     const int threads = int(arg(argc, argv, "--threads", 2));
-    const double tmin = arg(argc, argv, "--theta-min", table.theta_deg.front());
-    const double tmax = arg(argc, argv, "--theta-max", table.theta_deg.back());
-    const double umin = arg(argc, argv, "--ustar-min", table.ustar.front());
-    const double umax = arg(argc, argv, "--ustar-max", table.ustar.back());
-    const double rmin = arg(argc, argv, "--r-min", table.r.front());
-    const double rmax = arg(argc, argv, "--r-max", table.r.back());
-    std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<double> U(0.0, 1.0);
-    struct Fam { double theta, ustar, r; std::vector<double> u; };
-    std::vector<Fam> fams(families);
-    for (auto& f : fams) {
-      f.theta = tmin + (tmax - tmin) * U(rng);
-      const double a = U(rng), b = U(rng);
-      f.ustar = a < 0.1 ? umin : a < 0.2 ? umax : umin * std::pow(umax / umin, U(rng));
-      f.r = b < 0.1 ? rmin : b < 0.2 ? rmax : rmin * std::pow(rmax / rmin, U(rng));
-      for (std::size_t k = 0; k < gaps; ++k) f.u.push_back(U(rng));
-    }
+    const bench::FamilySample sample = bench::sample_families(argc, argv, table, gaps);
+    const auto& fams = sample.fams;
+    const std::size_t families = fams.size();
     std::vector<std::vector<Pt>> per(families);
     omp_set_num_threads(threads);
 #pragma omp parallel for schedule(dynamic, 1)
     for (std::size_t i = 0; i < families; ++i) {
-      const Fam& f = fams[i];
+      const bench::SampledFamily& f = fams[i];
       tablegen::BridgeFamily fam({f.r, f.theta, f.ustar}, tablegen::SolverAccuracy{1e-11});
       SliceRequest req;
       req.theta_deg = f.theta;

@@ -26,16 +26,18 @@ namespace munsat::runtime {
 // radius distribution every pair has its own curve, and the two dependent cache misses
 // (PairBridge, then its segment) dominated the wet step. force() is PairBridge::force_newton
 // (same formula and operation order, bitwise the same value: tested).
-struct BridgeHot {
+// 64 bytes, one cache line (alignas): the number of segments is not stored but is last_seg + 1
+// (PairCurve: n_seg = n_gap - 1, last_seg = n_gap - 2), converted exactly to the same double.
+struct alignas(64) BridgeHot {
   const munsat::PairCurve::Segment* seg = nullptr;
-  double rupt_star = 0, inv_range = 0, x_max = 1, n_seg = 1, inv_r2 = 0, force_scale = 0, rupture_gap_m = 0;
+  double rupt_star = 0, inv_range = 0, x_max = 1, inv_r2 = 0, force_scale = 0, rupture_gap_m = 0;
   int last_seg = 0, hint = 0;
   static BridgeHot of(const munsat::PairBridge& b, double surface_tension) {
     const munsat::PairCurve& c = b.curve();
     const double R2 = b.larger_radius_m();
     BridgeHot h;
     h.seg = c.segments.data();
-    h.rupt_star = c.rupture_gap; h.inv_range = c.inv_range; h.x_max = c.x_max; h.n_seg = c.n_seg;
+    h.rupt_star = c.rupture_gap; h.inv_range = c.inv_range; h.x_max = c.x_max;
     h.last_seg = c.last_seg;
     h.inv_r2 = 1.0 / R2;
     h.force_scale = 2.0 * 3.14159265358979323846 * surface_tension * R2;
@@ -43,14 +45,16 @@ struct BridgeHot {
     return h;
   }
   bool ruptured(double gap_m) const { return gap_m >= rupture_gap_m; }
+  double n_seg() const { return static_cast<double>(last_seg + 1); }
   double force(double gap_m) {
     int i;
     double t;
-    munsat::PairCurve::locate_segment(gap_m * inv_r2, rupt_star, inv_range, x_max, n_seg, last_seg, i, t);
+    munsat::PairCurve::locate_segment(gap_m * inv_r2, rupt_star, inv_range, x_max, n_seg(), last_seg, i, t);
     hint = i;
     return force_scale * seg[i].force(t);
   }
 };
+static_assert(sizeof(BridgeHot) == 64, "BridgeHot: one cache line");
 
 struct TableCapillary {
   static constexpr bool active = true;

@@ -586,12 +586,19 @@ void Engine::force_kernel(const Model& mdl) {
       const std::size_t jend = a1;
       int cnt = 0;
       const auto flush = [&]() {
+        // wet: the slots of the bridges at a gap, listed without a data-dependent branch (about
+        // one kept slot in ten, at random: a test per slot was a mispredicted branch)
+        [[maybe_unused]] std::uint8_t gap_slot[kBlock];
+        [[maybe_unused]] int n_gap_slots = 0;
         if constexpr (Model::capillary_type::active) {  // bridges at a gap: their curve segment
-          for (int m = 0; m < cnt; ++m)
-            if (blk.kind[m]) {
-              const BridgeHot& hk = HOT[blk.k[m]];
-              __builtin_prefetch(hk.seg + hk.hint);
-            }
+          for (int m = 0; m < cnt; ++m) {
+            gap_slot[n_gap_slots] = static_cast<std::uint8_t>(m);
+            n_gap_slots += static_cast<int>(blk.kind[m] != 0);
+          }
+          for (int q = 0; q < n_gap_slots; ++q) {
+            const BridgeHot& hk = HOT[blk.k[gap_slot[q]]];
+            __builtin_prefetch(hk.seg + hk.hint);
+          }
         }
         // the kinematics and history of the kept pairs (gathered for contacts only)
         for (int m = 0; m < cnt; ++m) {
@@ -614,21 +621,21 @@ void Engine::force_kernel(const Model& mdl) {
         else block_default<Model, Diag>(blk, cnt, bc);
         if constexpr (Model::capillary_type::active) {
           // bridges at a gap: central attractive force until the gap reaches d_rupt (kind 2: ruptured)
-          for (int m = 0; m < cnt; ++m)
-            if (blk.kind[m]) {
-              const std::size_t k = static_cast<std::size_t>(blk.k[m]);
-              const double d = std::sqrt(blk.d2[m]), rs = blk.rs[m];
-              BridgeHot& hk = HOT[k];
-              if (hk.ruptured(d - rs)) {
-                pairs.clear_bridge(k);
-                OUT[k] = Pairs::Out{};
-                blk.kind[m] = 2;
-              } else {
-                const double fc = hk.force(d - rs), inv = 1.0 / d;
-                const double lx = blk.lx[m], ly = blk.ly[m], lz = blk.lz[m];
-                blk.gx[m] = -fc * lx * inv; blk.gy[m] = -fc * ly * inv; blk.gz[m] = -fc * lz * inv;  // on j, towards i
-              }
+          for (int q = 0; q < n_gap_slots; ++q) {
+            const int m = gap_slot[q];
+            const std::size_t k = static_cast<std::size_t>(blk.k[m]);
+            const double d = std::sqrt(blk.d2[m]), rs = blk.rs[m];
+            BridgeHot& hk = HOT[k];
+            if (hk.ruptured(d - rs)) {
+              pairs.clear_bridge(k);
+              OUT[k] = Pairs::Out{};
+              blk.kind[m] = 2;
+            } else {
+              const double fc = hk.force(d - rs), inv = 1.0 / d;
+              const double lx = blk.lx[m], ly = blk.ly[m], lz = blk.lz[m];
+              blk.gx[m] = -fc * lx * inv; blk.gy[m] = -fc * ly * inv; blk.gz[m] = -fc * lz * inv;  // on j, towards i
             }
+          }
         }
         for (int m = 0; m < cnt; ++m) {
           const std::size_t k = static_cast<std::size_t>(blk.k[m]);
@@ -753,8 +760,7 @@ void Engine::force_kernel(const Model& mdl) {
           if (code == 1) {
             // a bridge at a gap: evaluated at the block's flush (rupture test and force), by
             // which time its hot state, prefetched now, has arrived
-            __builtin_prefetch(&HOT[k]);
-            __builtin_prefetch(reinterpret_cast<const char*>(&HOT[k]) + 64);
+            __builtin_prefetch(&HOT[k]);  // one cache line (BridgeHot is 64 bytes, aligned)
             blk.kind[m] = 1;
             if (++cnt == kBlock) flush();
             continue;

@@ -1,5 +1,7 @@
 #include "runtime/engine.hpp"
 
+#include <omp.h>
+
 #include <type_traits>
 
 #include <algorithm>
@@ -563,8 +565,10 @@ void Engine::force_kernel(const Model& mdl) {
   const BlockConsts bc{dtl, tang.ratio, tang.tan_phi, l00, l01, l02, l10, l11, l12, l20, l21, l22};
   const bool use_avx2 = cpu_avx2();
   const bool pack = !kin_valid_;
+  const auto weights = chunk_weights();
 #pragma omp parallel if (n > 1000)
   {
+    const ChunkRange mine = split_chunks<kPartChunks>(weights, omp_get_num_threads(), omp_get_thread_num());
     // packed kinematics snapshot (integrate() writes it; needed after a build, a restore or a
     // direct change of the state)
     if (pack) {
@@ -578,8 +582,8 @@ void Engine::force_kernel(const Model& mdl) {
     // of a chunk go through a Block (see block_body): classified and gathered here, the contact
     // law over the block, then the block's forces into the spheres in pair order.
     Block blk;  // per thread
-#pragma omp for schedule(static)
-    for (int ch = 0; ch < kPartChunks; ++ch) {
+    for (int qc = 0; qc < mine.count; ++qc) {
+      const int ch = (mine.first + qc) % kPartChunks;
       const std::size_t a0 = n * ch / kPartChunks, a1 = n * (ch + 1) / kPartChunks;
       for (std::size_t k = a0; k < a1; ++k) FTA[k] = FT{0, 0, 0, 0, 0, 0, 0, 0};
       double acc[34] = {0};  // [0..23] contacts, [24..32] sigma_cap (Eq. 5), [33] bridges
@@ -774,12 +778,13 @@ void Engine::force_kernel(const Model& mdl) {
       if constexpr (Stress)
         for (int a = 0; a < 34; ++a) acc_all[ch][a] = acc[a];
     }
-    // boundary contributions in CSR order, then the SoA force / torque arrays (nowait: the end
-    // of the parallel region is the barrier)
+    // boundary contributions in CSR order, then the SoA force / torque arrays (after every
+    // chunk has stored its boundary pairs; the end of the parallel region is the next barrier)
     // (without sums integrate() does this while it reads the forces: ft_state_ 1)
     if (Stress) {
-#pragma omp for schedule(static) nowait
-    for (int ch = 0; ch < kPartChunks; ++ch) {
+#pragma omp barrier
+    for (int qc = 0; qc < mine.count; ++qc) {
+      const int ch = (mine.first + qc) % kPartChunks;
       const std::size_t a0 = n * ch / kPartChunks, a1 = n * (ch + 1) / kPartChunks;
       double u = 0.0;
       for (std::size_t i = a0; i < a1; ++i) {
@@ -826,6 +831,14 @@ void Engine::force_kernel(const Model& mdl) {
     const double mean_c = sums.n_contacts ? sums.sum_fc / static_cast<double>(sums.n_contacts) : 0.0;
     unbalanced = mean_c > 0.0 ? mean_f / mean_c : (mean_f > 0.0 ? 1e300 : 0.0);
   }
+}
+
+std::array<std::int64_t, kPartChunks> Engine::chunk_weights() const {
+  std::array<std::int64_t, kPartChunks> w;
+  w.fill(1);  // no pair index yet: equal chunks
+  if (pairs.pchunk.size() == static_cast<std::size_t>(kPartChunks) + 1)
+    for (int c = 0; c < kPartChunks; ++c) w[c] = pairs.pchunk[c + 1] - pairs.pchunk[c];
+  return w;
 }
 
 void Engine::compute_forces() {
@@ -890,14 +903,19 @@ void Engine::integrate() {
   const IntegConsts ic{dtl, damp, hdt, i00, i01, i02, i10, i11, i12, i20, i21, i22,
                        n00, n01, n02, n10, n11, n12, n20, n21, n22};
   const bool use_avx2 = cpu_avx2();
-  const std::size_t ntile = (n + kTile - 1) / kTile;
+  // the same chunks per thread as the force pass (split_chunks): each thread moves the spheres
+  // whose forces it summed, and its caches keep them for the next force pass
+  const auto weights = chunk_weights();
   double maxd2 = 0.0;
-#pragma omp parallel if (n > 1000)
+#pragma omp parallel if (n > 1000) reduction(max : maxd2)
   {
     Tile tl;  // per thread
-#pragma omp for schedule(static) reduction(max : maxd2)
-    for (std::size_t tb = 0; tb < ntile; ++tb) {
-      const std::size_t i0 = tb * kTile, i1 = std::min(n, i0 + kTile);
+    const ChunkRange mine = split_chunks<kPartChunks>(weights, omp_get_num_threads(), omp_get_thread_num());
+    for (int qc = 0; qc < mine.count; ++qc) {
+    const int ch = (mine.first + qc) % kPartChunks;
+    const std::size_t a0 = n * ch / kPartChunks, a1 = n * (ch + 1) / kPartChunks;
+    for (std::size_t i0 = a0; i0 < a1; i0 += kTile) {
+      const std::size_t i1 = std::min(a1, i0 + kTile);
       const int cnt = static_cast<int>(i1 - i0);
       for (std::size_t i = i0; i < i1; ++i) {
         const std::size_t m = i - i0;
@@ -924,6 +942,7 @@ void Engine::integrate() {
         KV[i] = {V[0][i], V[1][i], V[2][i], 0.0, W[0][i], W[1][i], W[2][i], 0.0};
         maxd2 = std::max(maxd2, tl.d2[m]);
       }
+    }
     }
   }
   H = Hn;

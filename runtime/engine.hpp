@@ -25,7 +25,9 @@
 // into its spheres in pair order; a pair whose j lies in a later chunk ("boundary" pair) stores
 // its force in per-pair storage instead, and every sphere then adds its boundary pairs in a fixed
 // CSR order. Reductions are per chunk, summed in order. Chunks are fixed, threads take whole
-// chunks: the result is bitwise independent of the thread count.
+// chunks: the result is bitwise independent of the thread count. Which chunks a thread takes
+// (the same ones in the force pass and the integration, balanced by pair count) is
+// runtime/chunk_split.hpp.
 #include <Eigen/Dense>
 #include <array>
 #include <cmath>
@@ -34,12 +36,17 @@
 #include <vector>
 
 #include "runtime/capillary_model.hpp"
+#include "runtime/chunk_split.hpp"
 #include "runtime/models.hpp"
 
 namespace munsat::runtime {
 
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
+
+// Fixed chunk counts: independent of the thread count (list build; force pass and reductions).
+inline constexpr int kChunks = 128;
+inline constexpr int kPartChunks = 16;
 
 struct Particles {
   std::array<std::vector<double>, 3> s;  // reduced positions
@@ -215,10 +222,8 @@ class Engine {
   // current (before a list build permutes the spheres)
   int ft_state_ = 0;
   void materialize_forces();
+  // pairs per fixed chunk, the weights of split_chunks (runtime/chunk_split.hpp)
+  std::array<std::int64_t, kPartChunks> chunk_weights() const;
 };
-
-// Fixed chunk counts: independent of the thread count (list build; force pass and reductions).
-inline constexpr int kChunks = 128;
-inline constexpr int kPartChunks = 16;
 
 }  // namespace munsat::runtime

@@ -123,25 +123,30 @@ TEST(RuntimeStages, IsotropicCompactionReachesTargetStress) {
   EXPECT_LT(r->stage_ends().back().porosity, 0.45);
 }
 
-TEST(RuntimeStages, OneAndTwoThreadsGiveBitwiseIdenticalResults) {
-  const fs::path d1 = fresh_dir("t1"), d2 = fresh_dir("t2");
-  RunOptions o1, o2;
+TEST(RuntimeStages, OneTwoAndThreeThreadsGiveBitwiseIdenticalResults) {
+  // three threads split the 16 chunks unevenly (runtime/chunk_split.hpp)
+  const fs::path d1 = fresh_dir("t1");
+  RunOptions o1;
   o1.threads = 1;
-  o2.threads = 2;
   auto a = run_in(d1, kMixed, {}, o1);
-  auto b = run_in(d2, kMixed, {}, o2);
-  omp_set_num_threads(2);
   ASSERT_GT(a->eng.pairs.size(), 4000u);
-  ASSERT_EQ(a->eng.p.size(), b->eng.p.size());
-  for (int c = 0; c < 3; ++c) {
-    EXPECT_EQ(0, std::memcmp(a->eng.p.s[c].data(), b->eng.p.s[c].data(), a->eng.p.size() * sizeof(double)));
-    EXPECT_EQ(0, std::memcmp(a->eng.p.v[c].data(), b->eng.p.v[c].data(), a->eng.p.size() * sizeof(double)));
-    EXPECT_EQ(0, std::memcmp(a->eng.p.w[c].data(), b->eng.p.w[c].data(), a->eng.p.size() * sizeof(double)));
-  }
-  const std::string ca = slurp(d1 / "timeseries.csv"), cb = slurp(d2 / "timeseries.csv");
+  const std::string ca = slurp(d1 / "timeseries.csv");
   EXPECT_GT(ca.size(), 1000u);
-  EXPECT_EQ(ca, cb);
-  EXPECT_EQ(slurp(d1 / "ck.bin"), slurp(d2 / "ck.bin"));
+  for (int threads : {2, 3}) {
+    const fs::path d2 = fresh_dir("t" + std::to_string(threads));
+    RunOptions o2;
+    o2.threads = threads;
+    auto b = run_in(d2, kMixed, {}, o2);
+    ASSERT_EQ(a->eng.p.size(), b->eng.p.size());
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_EQ(0, std::memcmp(a->eng.p.s[c].data(), b->eng.p.s[c].data(), a->eng.p.size() * sizeof(double)));
+      EXPECT_EQ(0, std::memcmp(a->eng.p.v[c].data(), b->eng.p.v[c].data(), a->eng.p.size() * sizeof(double)));
+      EXPECT_EQ(0, std::memcmp(a->eng.p.w[c].data(), b->eng.p.w[c].data(), a->eng.p.size() * sizeof(double)));
+    }
+    EXPECT_EQ(ca, slurp(d2 / "timeseries.csv")) << threads << " threads";
+    EXPECT_EQ(slurp(d1 / "ck.bin"), slurp(d2 / "ck.bin")) << threads << " threads";
+  }
+  omp_set_num_threads(2);
 }
 
 TEST(RuntimeStages, ResumeEqualsUninterruptedRun) {

@@ -36,9 +36,14 @@ ROOT = os.path.dirname(os.path.dirname(HERE))
 
 def run(cmd, cwd, env=None, log=None):
     full_env = dict(os.environ)
-    if env:
-        full_env.update(env)
-    envs = " ".join(f"{k}={shlex.quote(str(v))}" for k, v in (env or {}).items())
+    for k, v in (env or {}).items():  # None: unset the variable
+        if v is None:
+            full_env.pop(k, None)
+        else:
+            full_env[k] = v
+    envs = " ".join(f"-u {k}" if v is None else f"{k}={shlex.quote(str(v))}" for k, v in (env or {}).items())
+    if any(v is None for v in (env or {}).values()):
+        envs = "env " + envs
     print(f"$ (cd {cwd} && {envs + ' ' if envs else ''}{' '.join(shlex.quote(c) for c in cmd)})", flush=True)
     t0 = time.time()
     p = subprocess.run(cmd, cwd=cwd, env=full_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
@@ -154,6 +159,8 @@ def main():
     ap.add_argument("--repeat", type=int, default=2, help="runs per configuration; the fastest is kept")
     ap.add_argument("--omp-wait-policy", default="passive",
                     help="OMP_WAIT_POLICY for munsat-run and YADE (passive suits a shared machine)")
+    ap.add_argument("--no-default-policy-row", action="store_true",
+                    help="skip the extra munsat-run rows with OMP_WAIT_POLICY unset (libgomp's default, what a user gets)")
     ap.add_argument("--steps", type=int, default=1000)
     ap.add_argument("--warm", type=int, default=20)
     ap.add_argument("--rate", type=float, default=20.0)
@@ -185,15 +192,20 @@ def main():
     # munsat-run (one or several builds)
     dt = None
     nc_munsat = None
+    variants = []
     for bi, binary in enumerate(binaries):
         label = "munsat-run" if bi == 0 else f"munsat-run ({os.path.basename(os.path.dirname(os.path.dirname(binary)))})"
+        variants.append((bi, binary, label, env1))
+    if not a.no_default_policy_row:
+        variants.append((0, binaries[0], "munsat-run (OMP_WAIT_POLICY unset)", dict(env1, OMP_WAIT_POLICY=None)))
+    for vi, (bi, binary, label, env_m) in enumerate(variants):
         for t in threads:
             runs = []
             for rep in range(a.repeat):
                 out, wall_total = run([binary, os.path.join(HERE, "shear.toml"), "--threads", str(t),
                                        "--set", f"particles.file={packing}", "--set", f"stage.0.max_steps={a.steps + a.warm}",
-                                       "--set", f"stage.0.rate={a.rate}"], a.work, env=env1,
-                                      log=os.path.join(a.work, f"munsat{bi}_{t}_{rep}.log"))
+                                       "--set", f"stage.0.rate={a.rate}"], a.work, env=env_m,
+                                      log=os.path.join(a.work, f"munsat{vi}_{t}_{rep}.log"))
                 m = re.search(r"stage 0 strain_path: start at step \d+, dt ([0-9.eE+-]+) s", out)
                 dt = float(m.group(1))
                 m = re.search(r"stage 0 strain_path: done at step (\d+).*?p ([0-9.eE+-]+) kPa.*?coordination ([0-9.]+).*?"
@@ -288,7 +300,8 @@ def main():
             m1, m2 = by.get((code, 1)), by.get((code, 2))
             if m1 and m2:
                 f.write(f"- {code}: speed-up 2 / 1 threads = {m1['wall_s'] / m2['wall_s']:.2f}\n")
-        f.write(f"\nOMP_WAIT_POLICY={a.omp_wait_policy} for munsat-run and YADE; best of {a.repeat} runs per configuration; "
+        f.write(f"\nOMP_WAIT_POLICY={a.omp_wait_policy} for munsat-run and YADE (the row 'munsat-run (OMP_WAIT_POLICY unset)' "
+                "runs the same binary with libgomp's default, which spins briefly at barriers); best of {a.repeat} runs per configuration; "
                 f"load average at the start {' '.join(load0)}; munsat-run's contact-law block ran its {munsat_variant()} "
                 "variant (chosen at run time from the CPU, default portable build).\n")
         f.write("\nNotes: LIGGGHTS's hooke/stiffness k_n is one constant (E * mean radius), munsat-run and YADE use "

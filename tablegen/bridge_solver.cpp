@@ -66,36 +66,125 @@ struct BridgeSolver::Workspace {
   std::vector<MeridianIntegrals> integrals;
 };
 
-BridgeSolver::BridgeSolver(BridgeParameters p, SolverAccuracy acc)
-    : p_(p), acc_(acc), work_(std::make_unique<Workspace>()) {
+// The CVODES memories and scratch of BridgeSolver objects are recycled through a small per-thread
+// pool: building a solver for a new (r, theta, u*) then costs no CVODES allocation (a table builds
+// one per curve, a YADE-style caller one per call). Workspaces hold no parameters: every solve
+// re-initialises CVODES (CVodeReInit) with its own tolerances and end points.
+namespace {
+constexpr std::size_t kPoolKeep = 8;  // workspaces kept per thread
+}  // namespace
+
+struct BridgeSolver::WorkspacePool {
+  std::vector<std::unique_ptr<Workspace>> free;
+  ~WorkspacePool();
+  static WorkspacePool*& current() {  // this thread's pool; null once the thread is exiting
+    thread_local WorkspacePool* pool = nullptr;
+    return pool;
+  }
+  static WorkspacePool* get() {
+    thread_local struct Holder {
+      WorkspacePool pool;
+      Holder() { current() = &pool; }
+      ~Holder() { current() = nullptr; }
+    } holder;
+    return current();
+  }
+};
+BridgeSolver::WorkspacePool::~WorkspacePool() = default;
+
+void BridgeSolver::WorkspaceDeleter::operator()(Workspace* w) const {
+  WorkspacePool* pool = WorkspacePool::current();
+  if (pool != nullptr && pool->free.size() < kPoolKeep) {
+    pool->free.emplace_back(w);
+  } else {
+    delete w;
+  }
+}
+
+BridgeSolver::BridgeSolver(BridgeParameters p, SolverAccuracy acc) : p_(p), acc_(acc) {
   validate(p_);
   if (!(acc_.rel_tol >= 1e-14 && acc_.rel_tol <= 1e-2))
     throw InputError("rel-tol", number(acc_.rel_tol), "allowed 1e-14 <= rel-tol <= 1e-2");
-  // Largest admissible delta1: the first delta1 at which psi0 comes within the margin of 90 deg or
-  // of psi1 (header comment). Coarse scan, then bisection to machine precision.
+  WorkspacePool* pool = WorkspacePool::get();
+  if (pool != nullptr && !pool->free.empty()) {
+    work_.reset(pool->free.back().release());
+    pool->free.pop_back();
+  } else {
+    work_.reset(new Workspace);
+  }
+}
+
+// Distance of the meridian from leaving the admissible set at filling angle d1 (rad): positive
+// while psi0 stays below 90 deg - margin and psi1 - psi0 above the margin (header comment).
+double BridgeSolver::room(double d1) const {
   const double theta = p_.theta_deg * kDegree;
-  auto room = [&](double d1) {
-    const double psi0 = d1 + theta - 0.5 * pi;
-    const double d2 = delta2_from_force(force_on_sphere(1.0 / p_.r, d1, theta, p_.ustar));
-    const double psi1 = 0.5 * pi - d2 - theta;
-    return std::min(0.5 * pi - kGraphMarginRad - psi0, psi1 - psi0 - kGraphMarginRad);
-  };
+  const double psi0 = d1 + theta - 0.5 * pi;
+  const double d2 = delta2_from_force(force_on_sphere(1.0 / p_.r, d1, theta, p_.ustar));
+  const double psi1 = 0.5 * pi - d2 - theta;
+  return std::min(0.5 * pi - kGraphMarginRad - psi0, psi1 - psi0 - kGraphMarginRad);
+}
+
+// Where room() is strictly decreasing: on (0, 90 deg - theta/2] the force on the smaller sphere,
+// F*(delta1) = sin(delta1) sin(delta1 + theta)/r + u*/(2 r^2) sin^2(delta1), rises (its derivative
+// sin(2 delta1 + theta)/r + u*/(2 r^2) sin(2 delta1) is positive there), so delta2 does not fall,
+// and both terms of room() fall at least as fast as delta1 rises.
+double BridgeSolver::monotone_room_end() const { return 0.5 * pi - 0.5 * p_.theta_deg * kDegree; }
+
+double BridgeSolver::max_delta1() const {
+  if (max_delta1_ >= 0.0) return max_delta1_;
+  // The first delta1 at which room() reaches 0. On (0, monotone_room_end()] room() is decreasing, so
+  // one evaluation there tells whether the root lies inside; beyond, a coarse scan (step
+  // (180 deg - theta)/128) finds the first sign change. Then regula falsi (Illinois) on the bracket
+  // to machine precision, keeping the admissible end (room > 0).
+  const double theta = p_.theta_deg * kDegree;
   const double upper = pi - theta;
   constexpr int kScan = 128;
+  const double mono = monotone_room_end();
   double lo = 0.0, hi = upper;
-  for (int k = 1; k <= kScan; ++k) {
-    const double d1 = upper * k / kScan;
-    if (room(d1) <= 0.0) {
-      hi = d1;
-      break;
+  double f_lo = room(0.0), f_hi = 0.0;
+  const double f_mono = room(mono);
+  if (f_mono <= 0.0) {
+    hi = mono;
+    f_hi = f_mono;
+  } else {
+    lo = mono;
+    f_lo = f_mono;
+    bool found = false;
+    for (int k = 1; k <= kScan; ++k) {
+      const double d1 = upper * k / kScan;
+      if (d1 <= mono) continue;
+      const double f = room(d1);
+      if (f <= 0.0) {
+        hi = d1;
+        f_hi = f;
+        found = true;
+        break;
+      }
+      lo = d1;
+      f_lo = f;
     }
-    lo = d1;
+    if (!found) f_hi = room(hi);
   }
-  for (int it = 0; it < 80 && hi - lo > 4e-16 * hi; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (room(mid) > 0.0 ? lo : hi) = mid;
+  int side = 0;  // Illinois: halve the weight of an end that stays twice
+  for (int it = 0; it < 200 && hi - lo > 4e-16 * hi; ++it) {
+    double x = (f_hi < 0.0 && f_lo > 0.0) ? lo + (hi - lo) * f_lo / (f_lo - f_hi) : 0.5 * (lo + hi);
+    if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
+    if (it % 8 == 7) x = 0.5 * (lo + hi);  // a bisection now and then bounds the worst case
+    const double f = room(x);
+    if (f > 0.0) {
+      lo = x;
+      f_lo = f;
+      if (side == 1) f_hi *= 0.5;
+      side = 1;
+    } else {
+      hi = x;
+      f_hi = f;
+      if (side == -1) f_lo *= 0.5;
+      side = -1;
+    }
   }
   max_delta1_ = lo;
+  return max_delta1_;
 }
 
 BridgeSolver::~BridgeSolver() = default;
@@ -144,7 +233,10 @@ BridgeProperties BridgeSolver::solve_delta1(double delta1_rad) const { return so
 
 // index < 0: a single solve; otherwise entry `index` of a batch of `count` (named in the message).
 void BridgeSolver::check_delta1(double delta1_rad, long index, std::size_t count) const {
-  if (!(delta1_rad > 0.0 && delta1_rad <= max_delta1_ * (1.0 + 1e-14))) {
+  // Inside the range where room() decreases, room(delta1) > 0 already proves delta1 < max_delta1()
+  // (one evaluation instead of locating max_delta1).
+  if (max_delta1_ < 0.0 && delta1_rad > 0.0 && delta1_rad <= monotone_room_end() && room(delta1_rad) > 0.0) return;
+  if (!(delta1_rad > 0.0 && delta1_rad <= max_delta1() * (1.0 + 1e-14))) {
     const std::string where = index < 0 ? "" : fmt::format("entry {} of {} of the batch: ", index, count);
     throw InputError("delta1", number(delta1_rad / kDegree),
                      fmt::format("{}allowed 0 < delta1 <= {} deg for r = {}, theta = {} deg, ustar = {} "
@@ -155,7 +247,8 @@ void BridgeSolver::check_delta1(double delta1_rad, long index, std::size_t count
 
 BridgeSolver::Setup BridgeSolver::setup(double delta1_rad) const {
   Setup st;
-  const double d1 = std::min(delta1_rad, max_delta1_);
+  // (delta1 passed check_delta1: either below max_delta1, or within 1e-14 above it and clamped)
+  const double d1 = max_delta1_ >= 0.0 ? std::min(delta1_rad, max_delta1_) : delta1_rad;
   const double r = p_.r, u = p_.ustar;
   const double theta = p_.theta_deg * kDegree;
   const double radius1 = 1.0 / r;  // smaller sphere (lengths / R2)

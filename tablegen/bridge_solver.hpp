@@ -22,6 +22,8 @@
 // Thread safety: a BridgeSolver owns CVODES memory that every solve reuses (CVodeReInit), so the
 // const solve methods mutate internal scratch state: use one BridgeSolver per thread (or per
 // curve); never call one object from two threads at once. Objects are movable, not copyable.
+// A destroyed solver's CVODES memory goes to a small pool of the destroying thread, from which the
+// next solver built on that thread takes it (no CVODES allocation per curve).
 #include <memory>
 #include <span>
 #include <vector>
@@ -96,8 +98,9 @@ class BridgeSolver {
   // derivatives along the family need (dgap_ddelta1, dvolume_ddelta1), so 5 integrated and
   // error-controlled entries per bridge instead of 7.
   std::vector<BridgeProperties> solve_delta1_batch(std::span<const double> delta1s_rad) const;
-  // Largest admissible delta1 (rad) for this (r, theta, u*) (see the header comment).
-  double max_delta1() const { return max_delta1_; }
+  // Largest admissible delta1 (rad) for this (r, theta, u*) (see the header comment). Located on
+  // first use (a solve below 90 deg - theta/2 does not need it) and kept.
+  double max_delta1() const;
   // delta2 (rad) on the larger sphere for a given F* (machine precision, bracketed).
   double delta2_from_force(double force) const;
   const BridgeParameters& parameters() const { return p_; }
@@ -108,10 +111,16 @@ class BridgeSolver {
  private:
   BridgeParameters p_;
   SolverAccuracy acc_;
-  double max_delta1_ = 0.0;
+  mutable double max_delta1_ = -1.0;  // < 0: not located yet
   mutable long solve_count_ = 0;
   struct Workspace;
-  std::unique_ptr<Workspace> work_;
+  struct WorkspacePool;  // per-thread recycling of workspaces (CVODES memory)
+  struct WorkspaceDeleter {
+    void operator()(Workspace* w) const;
+  };
+  std::unique_ptr<Workspace, WorkspaceDeleter> work_;
+  double room(double delta1_rad) const;
+  double monotone_room_end() const;
   struct Setup;
   void check_delta1(double delta1_rad, long index, std::size_t count) const;
   Setup setup(double delta1_rad) const;

@@ -367,7 +367,7 @@ struct MeridianIntegrator::Batch {
   Batch& operator=(const Batch&) = delete;
 };
 
-MeridianIntegrator::MeridianIntegrator() : impl_(std::make_unique<Impl>()) {}
+MeridianIntegrator::MeridianIntegrator() = default;  // CVODES memories are made on first use
 MeridianIntegrator::~MeridianIntegrator() = default;
 MeridianIntegrator::MeridianIntegrator(MeridianIntegrator&&) noexcept = default;
 MeridianIntegrator& MeridianIntegrator::operator=(MeridianIntegrator&&) noexcept = default;
@@ -379,6 +379,7 @@ MeridianIntegrals MeridianIntegrator::integrate(double psi0_rad, double psi1_rad
   if (!(psi1_rad > psi0_rad) || !(force > 0.0) || !(ustar >= 0.0)) {
     throw std::invalid_argument("MeridianIntegrator::integrate: needs psi1 > psi0, F* > 0, u* >= 0");
   }
+  if (!impl_) impl_ = std::make_unique<Impl>();
   Impl& m = *impl_;
   m.ustar = ustar;
   m.force = force;

@@ -390,6 +390,67 @@ TEST(BridgeSolverBatch, RejectsABadFillingAngleNamingIt) {
   EXPECT_EQ(solver.solve_count(), before);  // rejected before any integration
 }
 
+TEST(BridgeSolver, LazyAdmissibilityCheckAgreesWithTheLargestFillingAngle) {
+  // A fresh solver checks a filling angle below 90 deg - theta/2 with one evaluation of the graph
+  // condition (max_delta1 not located); it must accept and reject exactly as max_delta1 says, both
+  // where max_delta1 lies below 90 deg - theta/2 (r = 1, theta = 60: ~30 deg) and beyond it.
+  for (auto [r, theta, ustar] : {std::tuple{1.0, 60.0, 1.0}, std::tuple{1.0, 20.0, 100.0}, std::tuple{2.0, 0.0, 1.0},
+                                 std::tuple{1.5, 45.0, 10.0}, std::tuple{10.0, 0.0, 0.5}, std::tuple{3.0, 60.0, 5000.0}}) {
+    const double d1_max = BridgeSolver({r, theta, ustar}).max_delta1();
+    for (double fraction : {0.5, 0.99, 0.999999, 1.000001, 1.01, 1.2}) {
+      const double d1 = fraction * d1_max;
+      if (d1 >= pi - theta * deg) continue;
+      const BridgeSolver fresh({r, theta, ustar});
+      const std::vector<double> one{d1};
+      if (fraction < 1.0) {
+        EXPECT_NO_THROW(fresh.solve_delta1_batch(one)) << r << " " << theta << " " << ustar << " " << fraction;
+        EXPECT_NO_THROW(BridgeSolver({r, theta, ustar}).solve(d1));
+      } else {
+        EXPECT_THROW(fresh.solve_delta1_batch(one), munsat::InputError) << r << " " << theta << " " << ustar << " " << fraction;
+        EXPECT_THROW(BridgeSolver({r, theta, ustar}).solve(d1), munsat::InputError);
+      }
+    }
+  }
+}
+
+TEST(BridgeSolver, RecycledWorkspaceGivesBitwiseTheSameResults) {
+  // A destroyed solver's CVODES memory is recycled by the next solver of the thread; every solve
+  // re-initialises it, so a solver on recycled memory (that solved other curves before) must give
+  // bitwise the results of one on new memory.
+  const BridgeParameters p{2.5, 25.0, 30.0}, other{1.0, 0.0, 1.0};
+  const std::vector<double> d1s{0.1, 0.3, 0.5};
+  std::vector<BridgeSolution> fresh_batch, recycled_batch;
+  BridgeSolution fresh_single, recycled_single;
+  {
+    std::vector<BridgeSolver> hold;  // empty this thread's pool (it keeps at most 8)
+    for (int k = 0; k < 12; ++k) hold.emplace_back(other);
+    const BridgeSolver fresh(p);  // new memory
+    fresh_batch = fresh.solve_batch(d1s);
+    fresh_single = fresh.solve(0.4);
+  }
+  {
+    const BridgeSolver before(other, SolverAccuracy{1e-4});  // the memory solves other bridges first
+    before.solve_batch(std::vector<double>{0.2, 0.25, 0.3});
+    before.solve(0.2);
+  }
+  const BridgeSolver recycled(p);
+  recycled_batch = recycled.solve_batch(d1s);
+  recycled_single = recycled.solve(0.4);
+  ASSERT_EQ(fresh_batch.size(), recycled_batch.size());
+  auto same = [](const BridgeSolution& a, const BridgeSolution& b) {
+    EXPECT_EQ(a.properties.gap, b.properties.gap);
+    EXPECT_EQ(a.properties.volume, b.properties.volume);
+    EXPECT_EQ(a.properties.force, b.properties.force);
+    EXPECT_EQ(a.properties.area, b.properties.area);
+    EXPECT_EQ(a.properties.mu_Saw.axial, b.properties.mu_Saw.axial);
+    EXPECT_EQ(a.properties.mu_Saw.transverse, b.properties.mu_Saw.transverse);
+    EXPECT_EQ(a.dgap_ddelta1, b.dgap_ddelta1);
+    EXPECT_EQ(a.steps, b.steps);
+  };
+  for (std::size_t k = 0; k < d1s.size(); ++k) same(fresh_batch[k], recycled_batch[k]);
+  same(fresh_single, recycled_single);
+}
+
 TEST(BridgeSolver, OneSolverPerThreadGivesTheSameResults) {
   const BridgeParameters p{3.0, 20.0, 40.0};
   std::vector<double> d1s;

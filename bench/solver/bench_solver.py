@@ -295,16 +295,17 @@ def main():
     m2 = [dict(rel_tol=r['rel_tol'], seconds=r['seconds_per_bridge_gap_mode'] + r['seconds_per_family'] / per_curve,
                worst=max(r['worst_rel_err_gap_mode']), errs=r['worst_rel_err_gap_mode']) for r in munsat['runs']]
     # The curve task (YADE's unit of work: one solveLaplace_uc call = one (r, theta, u*) and its list
-    # of delta1): BridgeSolver::solve_delta1_batch on exactly that list, one CVODES integration.
+    # of delta1): in every call a BridgeSolver for the curve, then solve_delta1_batch on exactly that
+    # list, one CVODES integration.
     m3 = [dict(rel_tol=r['rel_tol'], seconds=r['seconds_per_bridge_curve_mode'],
                worst=max(r['worst_rel_err_curve_mode']), errs=r['worst_rel_err_curve_mode'],
                identity=r['worst_identity_residual_curve_mode']) for r in munsat['runs']]
-    # the same with the solver built from scratch in every call (its construction per curve / bridges)
-    m3s = [dict(p, seconds=p['seconds'] + r['seconds_per_solver_setup'] / per_curve) for p, r in zip(m3, munsat['runs'])]
+    # the same with the curve's solver built once, outside the timing (information)
+    m3r = [dict(p, seconds=r['seconds_per_bridge_curve_mode_reused']) for p, r in zip(m3, munsat['runs'])]
     ratios = speed_ratios(yade_levels, m1)
     ratios_gap = speed_ratios(yade_levels, m2)
     ratios_curve = speed_ratios(yade_levels, m3)
-    ratios_curve_setup = speed_ratios(yade_levels, m3s)
+    ratios_curve_setup = speed_ratios(yade_levels, m3r)
 
     os.makedirs(args.out_dir, exist_ok=True)
     base = os.path.join(args.out_dir, 'solver_speed_accuracy')
@@ -326,7 +327,7 @@ def main():
                        sweep=SWEEP, yade=[{k: v for k, v in lev.items()} for lev in yade_levels],
                        munsat_runs=[{k: v for k, v in r.items() if k != 'bridges'} for r in munsat['runs']],
                        reference_checks=checks, ratios_delta1=ratios, ratios_gap=ratios_gap,
-                       ratios_curve=ratios_curve, ratios_curve_with_setup=ratios_curve_setup), f, indent=1)
+                       ratios_curve=ratios_curve, ratios_curve_solver_reused=ratios_curve_setup), f, indent=1)
     write_md(base + '.md', started, elapsed, load_before, exe, args, yade_levels, m1, m2, m3, ratios, ratios_gap,
              ratios_curve, ratios_curve_setup, munsat['runs'], checks)
     print(f'wrote {base}.{{csv,png,md}} in {elapsed:.0f} s')
@@ -362,6 +363,7 @@ def write_md(path, started, elapsed, load_before, exe, args, yade_levels, m1, m2
              'Error: worst over the sweep of the relative errors in d* (at the same delta1), V* and F* (against '
              f'the reference bridge at the solver\'s own gap); reference = munsat at rel_tol {REFERENCE_TOL:.0e}.\n')
     setup_us = [r['seconds_per_solver_setup'] * 1e6 for r in runs]
+    maxd1_us = [r['seconds_per_max_delta1'] * 1e6 for r in runs]
     L.append('Per bridge: YADE computes a whole curve per `solveLaplace_uc` call (one `solveLiqBridge` per '
              'delta1); its time per bridge is the call time divided by the bridges it computed (all of them '
              'stable and kept, so the count is the same whether one counts computed or returned bridges). '
@@ -375,10 +377,12 @@ def write_md(path, started, elapsed, load_before, exe, args, yade_levels, m1, m2
              '(`BridgeSolver::solve_delta1`, the task of YADE\'s `solveLiqBridge`); munsat "gap" is the table\'s task '
              '(`BridgeFamily::stable_at_gap` at the reference gaps, plus the family set-up, which locates the '
              'rupture, divided by the 3 bridges per curve of this sweep: pessimistic, a table curve has dozens). '
-             'In the delta1 and curve tasks the `BridgeSolver` of a curve (its CVODES memory and the scan for the '
-             'largest admissible delta1) is built once, outside the timing; building it costs '
-             f'{min(setup_us):.0f}-{max(setup_us):.0f} us per curve, and the ratio table also gives the curve task '
-             'with that construction in every call (its cost / the curve\'s bridges added). '
+             'In the curve task the curve\'s `BridgeSolver` is built in every call, as YADE\'s call sets up its '
+             f'own ({min(setup_us):.2f}-{max(setup_us):.2f} us per curve over the tolerances: CVODES memory is '
+             'recycled through a per-thread pool, and the largest admissible delta1, '
+             f'{min(maxd1_us):.1f}-{max(maxd1_us):.1f} us to locate, is not needed for filling angles below '
+             '90 deg - theta/2); the ratio table also gives the curve task with the solver built once outside '
+             'the timing. In the delta1 task the solver is built once per curve. '
              'munsat times are in-process (best of 3 runs of >= 0.3 s); YADE cheap levels best of 3 calls. '
              'Both are process CPU times (YADE: time.process_time around each call; munsat: '
              'CLOCK_PROCESS_CPUTIME_ID), so that other jobs preempting either side do not count.\n')
@@ -409,7 +413,7 @@ def write_md(path, started, elapsed, load_before, exe, args, yade_levels, m1, m2
              'the worst error of every tighter tolerance of the sweep (no isolated lucky tolerance):\n')
     L.append('| YADE deltaZ | YADE time | YADE worst | munsat rel_tol (curve) | munsat time (curve) | munsat worst (curve) | '
              '**ratio (delta1 (curve) task)** | ratio at exactly equal error (interpolated) | ratio (curve, solver built '
-             'in every call) | ratio (delta1 task, single solves) | ratio (gap task) |')
+             'once outside the timing) | ratio (delta1 task, single solves) | ratio (gap task) |')
     L.append('|---|---|---|---|---|---|---|---|---|---|---|')
     for rr in ratios_curve:
         def at(lst):
@@ -423,7 +427,7 @@ def write_md(path, started, elapsed, load_before, exe, args, yade_levels, m1, m2
     if ratios_curve:
         lo = min(ratios_curve, key=lambda x: x['ratio'])
         L.append(f"\nSmallest ratio over YADE's levels: **{lo['ratio']:,.0f}x** (deltaZ {lo['deltaZ']:.0e}, delta1 (curve) "
-                 f"task); with the solver built in every call {min(x['ratio'] for x in ratios_curve_setup):,.0f}x; "
+                 f"task, the solver built in every call); with the solver built once {min(x['ratio'] for x in ratios_curve_setup):,.0f}x; "
                  f"single solves (delta1 task) {min(x['ratio'] for x in ratios):,.0f}x; gap task "
                  f"{min(x['ratio'] for x in ratios_gap):,.0f}x.")
         big = [x for x in ratios_curve if x['ratio'] >= 1000]

@@ -8,9 +8,12 @@
 // For each tolerance, two tasks on the same bridges:
 //  - "delta1" mode (the task of YADE's solveLiqBridge): BridgeSolver::solve_delta1 at each delta1;
 //  - "curve" mode (the task of YADE's solveLaplace_uc call: one (r, theta, u*) and its list of
-//    delta1): BridgeSolver::solve_delta1_batch on each family's delta1 list, exactly the list and
-//    count given (one CVODES integration per curve); errors measured as in delta1 mode; the
-//    BridgeSolver's construction per curve is timed separately ("seconds_per_solver_setup");
+//    delta1): a BridgeSolver built for the curve IN EVERY CALL, then solve_delta1_batch on the
+//    family's delta1 list, exactly the list and count given (one CVODES integration per curve);
+//    errors measured as in delta1 mode. Also timed: the same with the solvers built once outside
+//    the timing ("seconds_per_bridge_curve_mode_reused"), the construction alone
+//    ("seconds_per_solver_setup") and the location of the largest admissible delta1
+//    ("seconds_per_max_delta1", which the batch does not need below 90 deg - theta/2);
 //  - "gap" mode (the task of a table): BridgeFamily per (r, theta, u*) curve, then
 //    stable_at_gap at each reference gap; the family's construction (rupture location) is timed
 //    separately and also reported amortised over the curve's bridges of this sweep.
@@ -176,16 +179,29 @@ int main(int argc, char** argv) {
     std::vector<std::vector<double>> d1_rad(families.size());
     for (std::size_t i = 0; i < families.size(); ++i)
       for (double d1 : families[i].delta1_deg) d1_rad[i].push_back(d1 * kDeg);
+    // (a call from scratch: the solver of the curve is built in the call, as YADE's call sets up its own)
     const double t_curve = time_per_call(
+        [&] {
+          for (std::size_t i = 0; i < families.size(); ++i)
+            for (const BridgeProperties& b : BridgeSolver(families[i].p, acc).solve_delta1_batch(d1_rad[i]))
+              sink = sink + b.volume;
+        },
+        n_bridges, min_seconds, trials);
+    const double t_curve_reused = time_per_call(
         [&] {
           for (std::size_t i = 0; i < families.size(); ++i)
             for (const BridgeProperties& b : solvers[i].solve_delta1_batch(d1_rad[i])) sink = sink + b.volume;
         },
         n_bridges, min_seconds, trials);
-    // the solver's construction per curve (CVODES memory, the admissible-delta1 scan): excluded from the
-    // delta1 and curve modes, whose solvers are built once per curve; reported so that a curve call
-    // from scratch can be costed too
+    // the construction alone (validation; CVODES memory comes from the thread's pool), and the
+    // location of the largest admissible delta1 (needed by families and by filling angles beyond
+    // 90 deg - theta/2), per curve
     const double t_solver_setup = time_per_call(
+        [&] {
+          for (const auto& f : families) sink = sink + BridgeSolver(f.p, acc).parameters().r;
+        },
+        families.size(), min_seconds, trials);
+    const double t_max_delta1 = time_per_call(
         [&] {
           for (const auto& f : families) sink = sink + BridgeSolver(f.p, acc).max_delta1();
         },
@@ -254,6 +270,8 @@ int main(int argc, char** argv) {
                         {"seconds_per_bridge_delta1_mode", t_delta1},
                         {"seconds_per_bridge_gap_mode", t_gap},
                         {"seconds_per_bridge_curve_mode", t_curve},
+                        {"seconds_per_bridge_curve_mode_reused", t_curve_reused},
+                        {"seconds_per_max_delta1", t_max_delta1},
                         {"worst_rel_err_curve_mode", {worst_curve[0], worst_curve[1], worst_curve[2]}},
                         {"worst_identity_residual_curve_mode", worst_identity_curve},
                         {"seconds_per_family", t_family},

@@ -1,6 +1,7 @@
 #include "common/table_lookup.hpp"
 
 #include <algorithm>
+#include <iterator>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -311,6 +312,7 @@ void SceneLookup::rebuild() {
   std::lock_guard<std::mutex> lk(mutex_);
   slice_ = std::move(sl);
   cache_.clear();
+  sweep_at_ = kCacheSweepStart;
 }
 
 PairBridge SceneLookup::pair(double radius_a_m, double radius_b_m) const {
@@ -332,8 +334,19 @@ PairBridge SceneLookup::pair(double radius_a_m, double radius_b_m) const {
     c = slice_->curve(r, u);
     std::lock_guard<std::mutex> lk(mutex_);
     cache_.emplace(std::make_pair(r1, r2), c);
+    if (cache_.size() >= sweep_at_) {
+      // drop the curves only the cache holds (no bridge uses them; nobody can take one without
+      // the mutex); `c` is held here, so the new entry stays
+      for (auto it = cache_.begin(); it != cache_.end();) it = it->second.use_count() == 1 ? cache_.erase(it) : std::next(it);
+      sweep_at_ = std::max(kCacheSweepStart, 2 * cache_.size());
+    }
   }
   return PairBridge(c, r2, scene_.surface_tension);
+}
+
+std::size_t SceneLookup::cached_curves() const {
+  std::lock_guard<std::mutex> lk(mutex_);
+  return cache_.size();
 }
 
 }  // namespace munsat

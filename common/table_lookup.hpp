@@ -215,7 +215,10 @@ class PairBridge {
 // their old curve, so re-create them after a change of u_c. pair() may be called from several
 // threads at once; set_capillary_pressure() must not run concurrently with pair(). The cache is
 // keyed on the exact radii: with a continuous size distribution each pair gets its own curve
-// (~1.5 KB at the default n_gap), which bench_lookup measures as the worst case.
+// (~1.5 KB at the default n_gap), which bench_lookup measures as the worst case. Curves that no
+// bridge uses any more are dropped from the cache whenever it has doubled since the last sweep
+// (at least kCacheSweepStart entries), so its size stays within twice the curves in use (plus
+// that floor) however many bridges a long polydisperse run forms and breaks.
 class SceneLookup {
  public:
   struct Scene {
@@ -230,6 +233,8 @@ class SceneLookup {
   PairBridge pair(double radius_a_m, double radius_b_m) const;
   const TableSlice& slice() const { return *slice_; }
   const Scene& scene() const { return scene_; }
+  std::size_t cached_curves() const;  // diagnostic: entries in the pair-curve cache
+  static constexpr std::size_t kCacheSweepStart = 4096;
 
  private:
   void rebuild();
@@ -238,6 +243,7 @@ class SceneLookup {
   std::shared_ptr<const TableSlice> slice_;
   mutable std::mutex mutex_;
   mutable std::map<std::pair<double, double>, std::shared_ptr<const PairCurve>> cache_;
+  mutable std::size_t sweep_at_ = kCacheSweepStart;  // cache size that triggers the next sweep
 };
 
 }  // namespace munsat

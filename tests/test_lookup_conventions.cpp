@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include "common/input_error.hpp"
 #include "common/table_lookup.hpp"
@@ -178,6 +179,32 @@ TEST(LookupConventions, SceneInPhysicalUnits) {
   expect_input_error([&] { scene.set_capillary_pressure(1e5); }, "grid.ustar");
   expect_input_error([&] { SceneLookup s2(table_file(), [&] { auto x = sc; x.radius_max = 1.0e-3; return x; }()); }, "grid.r");
   expect_input_error([&] { scene.pair(0.1e-3, 0.3e-3); }, "radius range");
+}
+
+TEST(LookupConventions, PairCacheStaysBoundedWithUniqueRadii) {
+  // A polydisperse run forms bridges with ever new radius pairs; curves no bridge holds any more
+  // must leave the cache (its size was the count of all pairs ever formed), while the curves of
+  // live bridges stay shared.
+  SceneLookup::Scene sc;
+  sc.surface_tension = 0.073;
+  sc.theta_deg = 12.5;
+  sc.capillary_pressure = 2000.0;
+  sc.radius_min = 0.2e-3;
+  sc.radius_max = 0.6e-3;
+  SceneLookup scene(table_file(), sc);
+  std::vector<PairBridge> live;
+  const int n = 5 * static_cast<int>(SceneLookup::kCacheSweepStart);
+  for (int k = 0; k < n; ++k) {
+    const double ra = 0.3e-3 + 0.2e-3 * k / n, rb = 0.35e-3;  // a new pair every time
+    PairBridge b = scene.pair(ra, rb);
+    if (k % 10 == 0) live.push_back(std::move(b));  // one bridge in ten stays
+  }
+  const std::size_t held = live.size();
+  EXPECT_LE(scene.cached_curves(), 2 * held + SceneLookup::kCacheSweepStart);
+  EXPECT_GE(scene.cached_curves(), held);
+  // a live bridge's pair still finds its own curve in the cache
+  const double ra0 = 0.3e-3, rb0 = 0.35e-3;
+  EXPECT_EQ(&scene.pair(ra0, rb0).curve(), &live.front().curve());
 }
 
 TEST(LookupConventions, CurvesEndingAboveContactClampToTheirLastGap) {

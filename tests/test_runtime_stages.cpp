@@ -133,7 +133,7 @@ TEST(RuntimeStages, OneTwoAndThreeThreadsGiveBitwiseIdenticalResults) {
   const std::string ca = slurp(d1 / "timeseries.csv");
   EXPECT_GT(ca.size(), 1000u);
   for (int threads : {2, 3}) {
-    const fs::path d2 = fresh_dir("t" + std::to_string(threads));
+    const fs::path d2 = fresh_dir(threads == 2 ? "t2" : "t3");
     RunOptions o2;
     o2.threads = threads;
     auto b = run_in(d2, kMixed, {}, o2);

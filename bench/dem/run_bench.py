@@ -157,10 +157,12 @@ def main():
     ap.add_argument("--munsat", default=os.path.join(ROOT, "build-dem", "runtime", "munsat-run"),
                     help="munsat-run binary; a comma list measures several builds (ratios use the first)")
     ap.add_argument("--repeat", type=int, default=2, help="runs per configuration; the fastest is kept")
-    ap.add_argument("--omp-wait-policy", default="passive",
-                    help="OMP_WAIT_POLICY for munsat-run and YADE (passive suits a shared machine)")
-    ap.add_argument("--no-default-policy-row", action="store_true",
-                    help="skip the extra munsat-run rows with OMP_WAIT_POLICY unset (libgomp's default, what a user gets)")
+    ap.add_argument("--omp-wait-policy", default="unset",
+                    help="OMP_WAIT_POLICY for munsat-run and YADE; 'unset' (the default) leaves libgomp's default, "
+                         "what a user gets (it spins briefly at barriers, as LIGGGHTS's MPI polls)")
+    ap.add_argument("--extra-policy", default="passive",
+                    help="one more set of munsat-run rows with this OMP_WAIT_POLICY ('none' to skip): passive makes "
+                         "every fork and barrier a sleep and a wake-up, the worst case on a virtual machine")
     ap.add_argument("--steps", type=int, default=1000)
     ap.add_argument("--warm", type=int, default=20)
     ap.add_argument("--rate", type=float, default=20.0)
@@ -184,7 +186,8 @@ def main():
     H, rows = read_packing(packing)
     n = len(rows)
     results = []
-    env1 = {"OMP_PROC_BIND": "false", "OMP_WAIT_POLICY": a.omp_wait_policy}
+    policy = None if a.omp_wait_policy == "unset" else a.omp_wait_policy  # None: unset in the child
+    env1 = {"OMP_PROC_BIND": "false", "OMP_WAIT_POLICY": policy}
 
     def best(runs):
         return min(runs, key=lambda r: r["wall_s"])
@@ -196,8 +199,9 @@ def main():
     for bi, binary in enumerate(binaries):
         label = "munsat-run" if bi == 0 else f"munsat-run ({os.path.basename(os.path.dirname(os.path.dirname(binary)))})"
         variants.append((bi, binary, label, env1))
-    if not a.no_default_policy_row:
-        variants.append((0, binaries[0], "munsat-run (OMP_WAIT_POLICY unset)", dict(env1, OMP_WAIT_POLICY=None)))
+    if a.extra_policy != "none" and a.extra_policy != a.omp_wait_policy:
+        extra = None if a.extra_policy == "unset" else a.extra_policy
+        variants.append((0, binaries[0], f"munsat-run (OMP_WAIT_POLICY={a.extra_policy})", dict(env1, OMP_WAIT_POLICY=extra)))
     for vi, (bi, binary, label, env_m) in enumerate(variants):
         for t in threads:
             runs = []
@@ -236,19 +240,22 @@ def main():
             results.append(best(runs))
 
     if "yade" not in skip:
+        # YADE runs under both wait policies (its 2-thread speed depends on it) and keeps its best
+        yade_policies = [a.omp_wait_policy] + ([a.extra_policy] if a.extra_policy not in ("none", a.omp_wait_policy) else [])
         for t in threads:
-            env = {"PACKING": packing, "STEPS": str(a.steps), "WARM": str(a.warm), "DT": repr(dt), "RATE": repr(a.rate),
-                   "OMP_WAIT_POLICY": a.omp_wait_policy}
             runs = []
             for rep in range(a.repeat):
-                out, _ = run(["yade", f"-j{t}", "-n", "-x", os.path.join(HERE, "yade_shear.py")], a.work, env=env,
-                             log=os.path.join(a.work, f"yade_{t}_{rep}.out"))
-                line = [l for l in out.splitlines() if l.startswith("RESULT ")][-1]
-                r = json.loads(line[len("RESULT "):])
-                r.update({"code": "YADE", "threads": t, "cores": t})
-                runs.append(r)
-                print(f"  YADE {t} thread(s): {r['steps']} steps in {r['wall_s']:.3f} s, {r['contacts']} contacts, "
-                      f"p = {r['p_Pa'] / 1e3:.3f} kPa")
+                for pol in yade_policies:
+                    env = {"PACKING": packing, "STEPS": str(a.steps), "WARM": str(a.warm), "DT": repr(dt),
+                           "RATE": repr(a.rate), "OMP_WAIT_POLICY": None if pol == "unset" else pol}
+                    out, _ = run(["yade", f"-j{t}", "-n", "-x", os.path.join(HERE, "yade_shear.py")], a.work, env=env,
+                                 log=os.path.join(a.work, f"yade_{t}_{rep}_{pol}.out"))
+                    line = [l for l in out.splitlines() if l.startswith("RESULT ")][-1]
+                    r = json.loads(line[len("RESULT "):])
+                    r.update({"code": "YADE", "threads": t, "cores": t, "policy": pol})
+                    runs.append(r)
+                    print(f"  YADE {t} thread(s), OMP_WAIT_POLICY={pol}: {r['steps']} steps in {r['wall_s']:.3f} s, "
+                          f"{r['contacts']} contacts, p = {r['p_Pa'] / 1e3:.3f} kPa")
             results.append(best(runs))
 
     for r in results:
@@ -278,7 +285,7 @@ def main():
     md = os.path.join(a.results, "dem_throughput.md")
     with open(md, "w") as f:
         f.write("# DEM throughput: munsat-run vs LIGGGHTS vs YADE\n\n")
-        f.write(f"Generated by `python3 bench/dem/run_bench.py --steps {a.steps}` on {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, "
+        f.write(f"Generated by `python3 bench/dem/run_bench.py {' '.join(shlex.quote(x) for x in sys.argv[1:])}` on {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, "
                 f"CPU: {cpu} ({os.cpu_count()} cores), load average at the end {' '.join(load)} "
                 "(the machine is shared: other jobs ran at the same time).\n\n")
         f.write(f"Scene: {n} spheres (radius 12.5 um +- 5 %), dense periodic packing compacted without friction to "
@@ -300,8 +307,9 @@ def main():
             m1, m2 = by.get((code, 1)), by.get((code, 2))
             if m1 and m2:
                 f.write(f"- {code}: speed-up 2 / 1 threads = {m1['wall_s'] / m2['wall_s']:.2f}\n")
-        f.write(f"\nOMP_WAIT_POLICY={a.omp_wait_policy} for munsat-run and YADE (the row 'munsat-run (OMP_WAIT_POLICY unset)' "
-                "runs the same binary with libgomp's default, which spins briefly at barriers); best of {a.repeat} runs per configuration; "
+        yade_best = ", ".join(f"{r['threads']} thread(s) {r.get('policy', '?')}" for r in results if r["code"] == "YADE")
+        f.write(f"\nOMP_WAIT_POLICY={a.omp_wait_policy} for munsat-run (the rows 'munsat-run (OMP_WAIT_POLICY={a.extra_policy})' "
+                f"run the same binary with that policy); YADE ran under both and keeps its faster ({yade_best}); best of {a.repeat} runs per configuration; "
                 f"load average at the start {' '.join(load0)}; munsat-run's contact-law block ran its {munsat_variant()} "
                 "variant (chosen at run time from the CPU, default portable build).\n")
         f.write("\nNotes: LIGGGHTS's hooke/stiffness k_n is one constant (E * mean radius), munsat-run and YADE use "

@@ -202,10 +202,15 @@ def main():
     if a.extra_policy != "none" and a.extra_policy != a.omp_wait_policy:
         extra = None if a.extra_policy == "unset" else a.extra_policy
         variants.append((0, binaries[0], f"munsat-run (OMP_WAIT_POLICY={a.extra_policy})", dict(env1, OMP_WAIT_POLICY=extra)))
-    for vi, (bi, binary, label, env_m) in enumerate(variants):
-        for t in threads:
-            runs = []
-            for rep in range(a.repeat):
+    # Rounds: every round runs each munsat-run variant, LIGGGHTS and YADE once at each thread count,
+    # so that a drift of the shared machine's speed (it changes by tens of percent over minutes)
+    # hits all codes and both thread counts alike; the best of the rounds is kept per configuration.
+    yade_policies = [a.omp_wait_policy] + ([a.extra_policy] if a.extra_policy not in ("none", a.omp_wait_policy) else [])
+    munsat_runs, lig_runs, yade_runs = {}, {}, {}
+    for rep in range(a.repeat):
+        print(f"round {rep + 1} of {a.repeat}", flush=True)
+        for vi, (bi, binary, label, env_m) in enumerate(variants):
+            for t in threads:
                 out, wall_total = run([binary, os.path.join(HERE, "shear.toml"), "--threads", str(t),
                                        "--set", f"particles.file={packing}", "--set", f"stage.0.max_steps={a.steps + a.warm}",
                                        "--set", f"stage.0.rate={a.rate}"], a.work, env=env_m,
@@ -218,33 +223,26 @@ def main():
                 p_kpa, z, nc = float(m.group(2)), float(m.group(3)), int(m.group(6))
                 wall, steps = float(m.group(7)), int(m.group(8))
                 nc_munsat = nc_munsat or nc
-                runs.append({"code": label, "threads": t, "steps": steps, "wall_s": wall, "contacts": nc,
-                             "p_Pa": p_kpa * 1e3, "cores": t})
+                munsat_runs.setdefault((vi, t), []).append({"code": label, "threads": t, "steps": steps, "wall_s": wall,
+                                                            "contacts": nc, "p_Pa": p_kpa * 1e3, "cores": t})
                 print(f"  {label} {t} thread(s): {steps} steps in {wall:.3f} s, {nc} contacts, p = {p_kpa:.3f} kPa, Z = {z}")
-            results.append(best(runs))
-
-    if "liggghts" not in skip:
-        inp, kn = write_liggghts(a.work, H, rows, dt, a.steps, a.warm, a.rate)
-        for t in threads:
-            cmd = ["liggghts", "-in", "in.shear", "-log", f"log.liggghts_{t}", "-echo", "none"]
-            env = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1", "OMPI_MCA_btl_vader_single_copy_mechanism": "none"}
-            if t > 1:
-                cmd = ["mpirun", "--oversubscribe", "-np", str(t)] + cmd
-            runs = []
-            for rep in range(a.repeat):
+        if "liggghts" not in skip:
+            if rep == 0:
+                inp, kn = write_liggghts(a.work, H, rows, dt, a.steps, a.warm, a.rate)
+            for t in threads:
+                cmd = ["liggghts", "-in", "in.shear", "-log", f"log.liggghts_{t}", "-echo", "none"]
+                env = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
+                       "OMPI_MCA_btl_vader_single_copy_mechanism": "none"}
+                if t > 1:
+                    cmd = ["mpirun", "--oversubscribe", "-np", str(t)] + cmd
                 out, _ = run(cmd, a.work, env=env, log=os.path.join(a.work, f"liggghts_{t}_{rep}.out"))
                 wall, procs, steps, nc, press = parse_liggghts(out)
-                runs.append({"code": "LIGGGHTS", "threads": procs, "steps": steps, "wall_s": wall, "contacts": nc,
-                             "p_Pa": float("nan"), "cores": procs})
+                lig_runs.setdefault(t, []).append({"code": "LIGGGHTS", "threads": procs, "steps": steps, "wall_s": wall,
+                                                   "contacts": nc, "p_Pa": float("nan"), "cores": procs})
                 print(f"  LIGGGHTS {procs} proc(s): {steps} steps in {wall:.3f} s, {nc:.0f} contacts")
-            results.append(best(runs))
-
-    if "yade" not in skip:
-        # YADE runs under both wait policies (its 2-thread speed depends on it) and keeps its best
-        yade_policies = [a.omp_wait_policy] + ([a.extra_policy] if a.extra_policy not in ("none", a.omp_wait_policy) else [])
-        for t in threads:
-            runs = []
-            for rep in range(a.repeat):
+        if "yade" not in skip:
+            # YADE runs under both wait policies (its 2-thread speed depends on it) and keeps its best
+            for t in threads:
                 for pol in yade_policies:
                     env = {"PACKING": packing, "STEPS": str(a.steps), "WARM": str(a.warm), "DT": repr(dt),
                            "RATE": repr(a.rate), "OMP_WAIT_POLICY": None if pol == "unset" else pol}
@@ -253,10 +251,16 @@ def main():
                     line = [l for l in out.splitlines() if l.startswith("RESULT ")][-1]
                     r = json.loads(line[len("RESULT "):])
                     r.update({"code": "YADE", "threads": t, "cores": t, "policy": pol})
-                    runs.append(r)
+                    yade_runs.setdefault(t, []).append(r)
                     print(f"  YADE {t} thread(s), OMP_WAIT_POLICY={pol}: {r['steps']} steps in {r['wall_s']:.3f} s, "
                           f"{r['contacts']} contacts, p = {r['p_Pa'] / 1e3:.3f} kPa")
-            results.append(best(runs))
+    for vi in range(len(variants)):
+        for t in threads:
+            results.append(best(munsat_runs[(vi, t)]))
+    for runs_by_t in (lig_runs, yade_runs):
+        for t in threads:
+            if t in runs_by_t:
+                results.append(best(runs_by_t[t]))
 
     for r in results:
         r["contact_steps_per_s"] = nc_munsat * r["steps"] / r["wall_s"]
@@ -309,7 +313,7 @@ def main():
                 f.write(f"- {code}: speed-up 2 / 1 threads = {m1['wall_s'] / m2['wall_s']:.2f}\n")
         yade_best = ", ".join(f"{r['threads']} thread(s) {r.get('policy', '?')}" for r in results if r["code"] == "YADE")
         f.write(f"\nOMP_WAIT_POLICY={a.omp_wait_policy} for munsat-run (the rows 'munsat-run (OMP_WAIT_POLICY={a.extra_policy})' "
-                f"run the same binary with that policy); YADE ran under both and keeps its faster ({yade_best}); best of {a.repeat} runs per configuration; "
+                f"run the same binary with that policy); YADE ran under both and keeps its faster ({yade_best}); best of {a.repeat} rounds per configuration (each round runs every code and thread count once, in turn); "
                 f"load average at the start {' '.join(load0)}; munsat-run's contact-law block ran its {munsat_variant()} "
                 "variant (chosen at run time from the CPU, default portable build).\n")
         f.write("\nNotes: LIGGGHTS's hooke/stiffness k_n is one constant (E * mean radius), munsat-run and YADE use "

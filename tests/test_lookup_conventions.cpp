@@ -150,14 +150,20 @@ TEST(LookupConventions, OutOfTableScenesFailAtLoadNamingTheSpecRange) {
   expect_input_error([] { interp::parse_method("quadratic"); }, "linear, cubic");
 }
 
-TEST(LookupConventions, SceneInPhysicalUnits) {
-  // Glass beads of radius 0.2..0.6 mm at u_c = 2 kPa: u* = u_c R2/gamma in [5.5, 16.4], r in [1, 3].
+// Glass beads of radius 0.2..0.6 mm in water (theta 12.5 deg) at u_c = 2 kPa.
+static SceneLookup::Scene glass_beads_scene() {
   SceneLookup::Scene sc;
   sc.surface_tension = 0.073;
   sc.theta_deg = 12.5;
   sc.capillary_pressure = 2000.0;
   sc.radius_min = 0.2e-3;
   sc.radius_max = 0.6e-3;
+  return sc;
+}
+
+TEST(LookupConventions, SceneInPhysicalUnits) {
+  // Glass beads of radius 0.2..0.6 mm at u_c = 2 kPa: u* = u_c R2/gamma in [5.5, 16.4], r in [1, 3].
+  const SceneLookup::Scene sc = glass_beads_scene();
   SceneLookup scene(table_file(), sc);
   const PairBridge p = scene.pair(0.3e-3, 0.5e-3), q = scene.pair(0.5e-3, 0.3e-3);
   EXPECT_EQ(&p.curve(), &q.curve());  // cached pair class, symmetric in the radii
@@ -185,12 +191,7 @@ TEST(LookupConventions, PairCacheStaysBoundedWithUniqueRadii) {
   // A polydisperse run forms bridges with ever new radius pairs; curves no bridge holds any more
   // must leave the cache (its size was the count of all pairs ever formed), while the curves of
   // live bridges stay shared.
-  SceneLookup::Scene sc;
-  sc.surface_tension = 0.073;
-  sc.theta_deg = 12.5;
-  sc.capillary_pressure = 2000.0;
-  sc.radius_min = 0.2e-3;
-  sc.radius_max = 0.6e-3;
+  const SceneLookup::Scene sc = glass_beads_scene();
   SceneLookup scene(table_file(), sc);
   std::vector<PairBridge> live;
   const int n = 5 * static_cast<int>(SceneLookup::kCacheSweepStart);

@@ -225,20 +225,40 @@ def speed_ratios(yade_levels, munsat_points):
     return out
 
 
+def task_points(runs):
+    """The chart's and tables' points per task from time_solver's runs: delta1 (single solves), gap
+    (table task, family set-up amortised over the curve's bridges), curve (solver built in every call)
+    and curve with the solver built once."""
+    m1 = [dict(rel_tol=r['rel_tol'], seconds=r['seconds_per_bridge_delta1_mode'],
+               worst=max(r['worst_rel_err_delta1_mode']), errs=r['worst_rel_err_delta1_mode']) for r in runs]
+    per_curve = len(SWEEP[0][3])
+    m2 = [dict(rel_tol=r['rel_tol'], seconds=r['seconds_per_bridge_gap_mode'] + r['seconds_per_family'] / per_curve,
+               worst=max(r['worst_rel_err_gap_mode']), errs=r['worst_rel_err_gap_mode']) for r in runs]
+    # The curve task (YADE's unit of work: one solveLaplace_uc call = one (r, theta, u*) and its list
+    # of delta1): in every call a BridgeSolver for the curve, then solve_delta1_batch on exactly that
+    # list, one CVODES integration.
+    m3 = [dict(rel_tol=r['rel_tol'], seconds=r['seconds_per_bridge_curve_mode'],
+               worst=max(r['worst_rel_err_curve_mode']), errs=r['worst_rel_err_curve_mode'],
+               identity=r['worst_identity_residual_curve_mode']) for r in runs]
+    # the same with the curve's solver built once, outside the timing (information)
+    m3r = [dict(p, seconds=r['seconds_per_bridge_curve_mode_reused']) for p, r in zip(m3, runs)]
+    return m1, m2, m3, m3r
+
+
 def chart(path, yade_levels, m1, m2, m3, ratios):
     import matplotlib
     matplotlib.use('Agg')
     from matplotlib import pyplot as plt
     fig, ax = plt.subplots(figsize=(8.5, 6))
     ax.loglog([p['seconds'] for p in m1], [p['worst'] for p in m1], 'o-', color='tab:blue',
-              label='munsat, bridge at given $\\delta_1$ (rel_tol labelled)')
+              label='munsat, one bridge per $\\delta_1$ (rel_tol labelled)')
     for p in m1:
         ax.annotate(f"{p['rel_tol']:.0e}", (p['seconds'], p['worst']), textcoords='offset points', xytext=(5, 3),
                     fontsize=7, color='tab:blue')
     ax.loglog([p['seconds'] for p in m3], [p['worst'] for p in m3], 'o-', color='tab:green',
-              label="munsat, a curve's $\\delta_1$ list in one integration (YADE's task per call)")
+              label="munsat, a curve's $\\delta_1$ list per call (YADE's task)")
     ax.loglog([p['seconds'] for p in m2], [p['worst'] for p in m2], 's--', color='tab:cyan', ms=4,
-              label='munsat, stable bridge at given gap (+ family set-up amortised)')
+              label='munsat, stable bridge at a gap (+ family set-up)')
     ys = [lev['seconds_per_bridge'] for lev in yade_levels]
     ax.loglog(ys, [max(lev['worst_rel_err']) for lev in yade_levels], 'D-', color='tab:red',
               label="YADE solveLaplace_uc.py ($\\Delta z$ labelled)")
@@ -275,7 +295,17 @@ def main():
     ap.add_argument('--time-solver', help='path of the time_solver program (default: newest build*/bench/solver/)')
     ap.add_argument('--out-dir', default=os.path.join(ROOT, 'bench', 'results'))
     ap.add_argument('--quick', action='store_true', help='coarse YADE levels only, short munsat timing (smoke test)')
+    ap.add_argument('--replot', action='store_true',
+                    help='redraw the chart from OUT_DIR/solver_speed_accuracy_raw.json (no measurement)')
     args = ap.parse_args()
+    if args.replot:
+        base = os.path.join(args.out_dir, 'solver_speed_accuracy')
+        with open(base + '_raw.json') as f:
+            raw = json.load(f)
+        m1, m2, m3, _ = task_points(raw['munsat_runs'])
+        chart(base + '.png', raw['yade'], m1, m2, m3, raw['ratios_curve'])
+        print(f'redrew {base}.png from {base}_raw.json (measured {raw["started"]})')
+        return
     t_start = time.perf_counter()
     started = datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')
     load_before = os.getloadavg()
@@ -289,19 +319,7 @@ def main():
     yade_errors(yade_levels, munsat, fams)
     checks = reference_checks(munsat, fams, yade_levels)
 
-    m1 = [dict(rel_tol=r['rel_tol'], seconds=r['seconds_per_bridge_delta1_mode'],
-               worst=max(r['worst_rel_err_delta1_mode']), errs=r['worst_rel_err_delta1_mode']) for r in munsat['runs']]
-    per_curve = len(SWEEP[0][3])
-    m2 = [dict(rel_tol=r['rel_tol'], seconds=r['seconds_per_bridge_gap_mode'] + r['seconds_per_family'] / per_curve,
-               worst=max(r['worst_rel_err_gap_mode']), errs=r['worst_rel_err_gap_mode']) for r in munsat['runs']]
-    # The curve task (YADE's unit of work: one solveLaplace_uc call = one (r, theta, u*) and its list
-    # of delta1): in every call a BridgeSolver for the curve, then solve_delta1_batch on exactly that
-    # list, one CVODES integration.
-    m3 = [dict(rel_tol=r['rel_tol'], seconds=r['seconds_per_bridge_curve_mode'],
-               worst=max(r['worst_rel_err_curve_mode']), errs=r['worst_rel_err_curve_mode'],
-               identity=r['worst_identity_residual_curve_mode']) for r in munsat['runs']]
-    # the same with the curve's solver built once, outside the timing (information)
-    m3r = [dict(p, seconds=r['seconds_per_bridge_curve_mode_reused']) for p, r in zip(m3, munsat['runs'])]
+    m1, m2, m3, m3r = task_points(munsat['runs'])
     ratios = speed_ratios(yade_levels, m1)
     ratios_gap = speed_ratios(yade_levels, m2)
     ratios_curve = speed_ratios(yade_levels, m3)

@@ -348,7 +348,7 @@ void Engine::index_pairs() {
 // then runs over the whole block as one branch-free loop (SIMD lanes), and a last scalar loop
 // adds the forces to the spheres in pair order. Every pair sees exactly the operations of the
 // former one-pair-at-a-time loop in the same order (no FMA contraction in any variant), so the
-// result is bitwise the same whichever variant runs (SSE2 by default, AVX2 when the CPU has it).
+// result is bitwise the same whichever variant runs (AVX2, SSE4.2 or the baseline: simd_level).
 namespace {
 constexpr int kBlock = 64;
 struct alignas(64) Block {
@@ -422,29 +422,48 @@ inline __attribute__((always_inline)) void block_body(Block& b, int cnt, const B
   }
 }
 
+// Three variants of the same source, chosen at run time (simd_level): the x86-64 baseline (SSE2),
+// SSE4.2 (x86-64-v2: GCC vectorises the bit-blend select() only with SSE4.2's 64-bit compare, so
+// the SSE2 variant runs the block as a scalar loop) and AVX2. None has FMA: the same IEEE
+// operations in every variant, so the results are bitwise the same.
 template <class Model, bool Diag>
 void block_default(Block& b, int cnt, const BlockConsts& c) {
   block_body<Model, Diag>(b, cnt, c);
 }
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
-// AVX2 without FMA: the same IEEE operations four lanes at a time (bitwise the default's result)
+template <class Model, bool Diag>
+__attribute__((target("sse4.2,popcnt"))) void block_sse42(Block& b, int cnt, const BlockConsts& c) {
+  block_body<Model, Diag>(b, cnt, c);
+}
 template <class Model, bool Diag>
 __attribute__((target("avx2"))) void block_avx2(Block& b, int cnt, const BlockConsts& c) {
   block_body<Model, Diag>(b, cnt, c);
 }
-inline bool cpu_avx2() {
-  static const bool has = [] {
-    const char* e = std::getenv("MUNSAT_NO_AVX2");  // forces the portable variant (tests, A/B)
-    if (e && *e && *e != '0') return false;
+// 0 baseline, 1 SSE4.2, 2 AVX2: the best the CPU has, capped by MUNSAT_SIMD=sse2|sse4.2|avx2
+// (tests, A/B comparisons; MUNSAT_NO_AVX2=1, the older switch, caps at SSE4.2)
+inline int simd_level() {
+  static const int level = [] {
     __builtin_cpu_init();
-    return __builtin_cpu_supports("avx2") != 0;
+    int l = __builtin_cpu_supports("avx2") ? 2 : (__builtin_cpu_supports("sse4.2") && __builtin_cpu_supports("popcnt")) ? 1 : 0;
+    const char* no_avx2 = std::getenv("MUNSAT_NO_AVX2");
+    if (no_avx2 && *no_avx2 && *no_avx2 != '0') l = std::min(l, 1);
+    if (const char* e = std::getenv("MUNSAT_SIMD")) {
+      const std::string v(e);
+      const int cap = v == "sse2" ? 0 : v == "sse4.2" ? 1 : v == "avx2" ? 2 : -1;
+      if (cap < 0)
+        throw std::runtime_error("MUNSAT_SIMD = '" + v + "': allowed sse2, sse4.2, avx2 (caps the SIMD variant)");
+      l = std::min(l, cap);
+    }
+    return l;
   }();
-  return has;
+  return level;
 }
 #else
 template <class Model, bool Diag>
+void block_sse42(Block& b, int cnt, const BlockConsts& c) { block_body<Model, Diag>(b, cnt, c); }
+template <class Model, bool Diag>
 void block_avx2(Block& b, int cnt, const BlockConsts& c) { block_body<Model, Diag>(b, cnt, c); }
-inline bool cpu_avx2() { return false; }
+inline int simd_level() { return 0; }
 #endif
 
 // The integrator over a tile of up to kTile spheres (structure of arrays in, the same per-sphere
@@ -519,10 +538,13 @@ inline __attribute__((always_inline)) void tile_body(Tile& tl, int cnt, const In
 #define MUNSAT_TILE_CALL tl, cnt, c, v0, v1, v2, w0, w1, w2, s0p, s1p, s2p, r0, r1, r2, q0, q1, q2, q3, IM, II
 void tile_default(MUNSAT_TILE_ARGS) { tile_body(MUNSAT_TILE_CALL); }
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+__attribute__((target("sse4.2,popcnt"))) void tile_sse42(MUNSAT_TILE_ARGS) { tile_body(MUNSAT_TILE_CALL); }
 __attribute__((target("avx2"))) void tile_avx2(MUNSAT_TILE_ARGS) { tile_body(MUNSAT_TILE_CALL); }
 #else
+void tile_sse42(MUNSAT_TILE_ARGS) { tile_body(MUNSAT_TILE_CALL); }
 void tile_avx2(MUNSAT_TILE_ARGS) { tile_body(MUNSAT_TILE_CALL); }
 #endif
+using TileFn = void (*)(MUNSAT_TILE_ARGS);
 #undef MUNSAT_TILE_ARGS
 #undef MUNSAT_TILE_CALL
 }  // namespace
@@ -563,7 +585,7 @@ void Engine::force_kernel(const Model& mdl) {
   const bool want = want_sums_;
 
   const BlockConsts bc{dtl, tang.ratio, tang.tan_phi, l00, l01, l02, l10, l11, l12, l20, l21, l22};
-  const bool use_avx2 = cpu_avx2();
+  const int simd = simd_level();
   const bool pack = !kin_valid_;
   const auto weights = chunk_weights();
 #pragma omp parallel if (n > 1000)
@@ -621,7 +643,8 @@ void Engine::force_kernel(const Model& mdl) {
           if constexpr (Model::capillary_type::active) blk.fcap[m] = FC0[k];  // the bridge at contact (cached at formation)
           else blk.fcap[m] = 0.0;
         }
-        if (use_avx2) block_avx2<Model, Diag>(blk, cnt, bc);
+        if (simd == 2) block_avx2<Model, Diag>(blk, cnt, bc);
+        else if (simd == 1) block_sse42<Model, Diag>(blk, cnt, bc);
         else block_default<Model, Diag>(blk, cnt, bc);
         if constexpr (Model::capillary_type::active) {
           // bridges at a gap: central attractive force until the gap reaches d_rupt (kind 2: ruptured)
@@ -833,6 +856,14 @@ void Engine::force_kernel(const Model& mdl) {
   }
 }
 
+const char* Engine::simd_variant() {
+  switch (simd_level()) {
+    case 2: return "AVX2";
+    case 1: return "SSE4.2";
+    default: return "baseline (SSE2 on x86-64)";
+  }
+}
+
 std::array<std::int64_t, kPartChunks> Engine::chunk_weights() const {
   std::array<std::int64_t, kPartChunks> w;
   w.fill(1);  // no pair index yet: equal chunks
@@ -902,7 +933,8 @@ void Engine::integrate() {
   const Pairs::BOut* __restrict BOUT = pairs.bout.data();
   const IntegConsts ic{dtl, damp, hdt, i00, i01, i02, i10, i11, i12, i20, i21, i22,
                        n00, n01, n02, n10, n11, n12, n20, n21, n22};
-  const bool use_avx2 = cpu_avx2();
+  const int simd = simd_level();
+  const TileFn tile = simd == 2 ? tile_avx2 : simd == 1 ? tile_sse42 : tile_default;
   // the same chunks per thread as the force pass (split_chunks): each thread moves the spheres
   // whose forces it summed, and its caches keep them for the next force pass
   const auto weights = chunk_weights();
@@ -933,7 +965,7 @@ void Engine::integrate() {
           tl.t[0][m] = A.tx; tl.t[1][m] = A.ty; tl.t[2][m] = A.tz;
         }
       }
-      (use_avx2 ? tile_avx2 : tile_default)(tl, cnt, ic, V[0] + i0, V[1] + i0, V[2] + i0, W[0] + i0, W[1] + i0,
+      tile(tl, cnt, ic, V[0] + i0, V[1] + i0, V[2] + i0, W[0] + i0, W[1] + i0,
                                             W[2] + i0, S[0] + i0, S[1] + i0, S[2] + i0, R[0] + i0, R[1] + i0,
                                             R[2] + i0, Q[0] + i0, Q[1] + i0, Q[2] + i0, Q[3] + i0, IM + i0, II + i0);
       for (std::size_t i = i0; i < i1; ++i) {

@@ -197,6 +197,11 @@ class Engine {
   bool want_sums_ = true;
   double rmax_cache_ = 0.0, skin_cache_ = 0.0;  // set at list build (part of the checkpoint)
 
+  // The SIMD variant of the contact-law block and the integrator this CPU runs ("AVX2", "SSE4.2"
+  // or the baseline; MUNSAT_SIMD=sse2|sse4.2|avx2 caps it; bitwise the same results in each).
+  // Throws std::runtime_error on a bad MUNSAT_SIMD.
+  static const char* simd_variant();
+
   // Measurements.
   double kinetic_energy() const;  // translational (fluctuating) + rotational (J)
   double porosity() const;

@@ -664,6 +664,7 @@ void Runner::export_packing(const std::string& path) const {
 int Runner::run() {
   const int threads = opt.threads > 0 ? opt.threads : static_cast<int>(sc.threads);
   if (threads > 0) omp_set_num_threads(threads);
+  const char* simd = Engine::simd_variant();  // before any output is opened (a bad MUNSAT_SIMD fails here)
   if (!sc.out_dir.empty() && sc.out_dir != ".") std::filesystem::create_directories(sc.out_dir);
   if (!sc.csv.empty()) {
     const auto mode = resumed_ ? std::ios::app : std::ios::trunc;
@@ -739,9 +740,10 @@ int Runner::run() {
   if (!opt.quiet && !stage_ends_.empty()) {
     const Measure& m = stage_ends_.back();
     const double wall = wall_now() - wall0_;
-    fmt::print("munsat-run: finished {} stages, {} steps in {:.2f} s ({:.0f} steps/s, {} list builds, {} pairs in the list)\n",
+    fmt::print("munsat-run: finished {} stages, {} steps in {:.2f} s ({:.0f} steps/s, {} list builds, {} pairs in the list, "
+               "{} thread(s), {} kernels)\n",
                sc.stages.size(), eng.step, wall, wall > 0 ? static_cast<double>(eng.step) / wall : 0.0, eng.n_rebuilds,
-               eng.pairs.size());
+               eng.pairs.size(), omp_get_max_threads(), simd);
     fmt::print("  final: p_cont = {:.3f} kPa, q_cont = {:.3f} kPa, porosity = {:.4f}, coordination = {:.3f} "
                "(mechanical {:.3f}, {} rattlers of {}), ||eps|| = {:.4g}, eps_v = {:.4g}\n",
                m.p / 1e3, m.q / 1e3, m.porosity, m.z, m.z_mech, m.n_rattlers, eng.p.size(), m.eps_norm, m.eps_v);

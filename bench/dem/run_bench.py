@@ -141,15 +141,18 @@ def machine_state():
 
 def munsat_variant():
     """Which variant of munsat-run's contact-law block runs here (chosen at run time from the CPU;
-    MUNSAT_NO_AVX2=1 forces the portable one; both give bitwise the same results)."""
+    MUNSAT_SIMD=sse2|sse4.2|avx2 caps it; all give bitwise the same results; munsat-run's final
+    summary line names it too)."""
     try:
         with open("/proc/cpuinfo") as f:
             flags = next((l for l in f if l.startswith("flags")), "").split()
     except Exception:
         flags = []
-    if "avx2" in flags and os.environ.get("MUNSAT_NO_AVX2", "0") in ("", "0"):
-        return "AVX2 (no FMA)"
-    return "SSE2"
+    cap = {"sse2": 0, "sse4.2": 1, "avx2": 2}.get(os.environ.get("MUNSAT_SIMD", "avx2"), 2)
+    if os.environ.get("MUNSAT_NO_AVX2", "0") not in ("", "0"):
+        cap = min(cap, 1)
+    level = 2 if "avx2" in flags else 1 if ("sse4_2" in flags and "popcnt" in flags) else 0
+    return ["SSE2 (x86-64 baseline)", "SSE4.2", "AVX2 (no FMA)"][min(level, cap)]
 
 
 def main():

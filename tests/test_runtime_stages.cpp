@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "tests/test_files.hpp"
 #include "runtime/runner.hpp"
 #include "runtime/scene.hpp"
 
@@ -17,12 +18,7 @@ using namespace munsat::runtime;
 namespace fs = std::filesystem;
 
 namespace {
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
+using munsat::testing::slurp;
 
 fs::path fresh_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("munsat_test_runtime_stages_" + std::to_string(getpid())) / name;

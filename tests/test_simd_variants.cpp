@@ -11,18 +11,14 @@
 #include <vector>
 
 #include "tests/cli_runner.hpp"
+#include "tests/test_files.hpp"
 #include "tests/wet_test_support.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+using munsat::testing::slurp;
 
 std::string scene() {
   return R"([material]

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "tests/test_files.hpp"
 #include "common/input_error.hpp"
 #include "tablegen/bridge_family.hpp"
 #include "tablegen/yade_export.hpp"
@@ -190,12 +191,7 @@ TEST(YadeExport, RowsMatchTheIndependentReferenceMeridian) {
   EXPECT_GE(checked, 4);
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using munsat::testing::slurp;
 
 TEST(YadeExport, IdenticalForAnyThreadCountAndNoTemporariesLeft) {
   YadeExportSpec spec = small_spec();

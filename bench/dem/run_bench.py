@@ -201,10 +201,10 @@ def main():
     variants = []
     for bi, binary in enumerate(binaries):
         label = "munsat-run" if bi == 0 else f"munsat-run ({os.path.basename(os.path.dirname(os.path.dirname(binary)))})"
-        variants.append((bi, binary, label, env1))
+        variants.append((binary, label, env1))
     if a.extra_policy != "none" and a.extra_policy != a.omp_wait_policy:
         extra = None if a.extra_policy == "unset" else a.extra_policy
-        variants.append((0, binaries[0], f"munsat-run (OMP_WAIT_POLICY={a.extra_policy})", dict(env1, OMP_WAIT_POLICY=extra)))
+        variants.append((binaries[0], f"munsat-run (OMP_WAIT_POLICY={a.extra_policy})", dict(env1, OMP_WAIT_POLICY=extra)))
     # Rounds: every round runs each munsat-run variant, LIGGGHTS and YADE once at each thread count,
     # so that a drift of the shared machine's speed (it changes by tens of percent over minutes)
     # hits all codes and both thread counts alike; the best of the rounds is kept per configuration.
@@ -212,7 +212,7 @@ def main():
     munsat_runs, lig_runs, yade_runs = {}, {}, {}
     for rep in range(a.repeat):
         print(f"round {rep + 1} of {a.repeat}", flush=True)
-        for vi, (bi, binary, label, env_m) in enumerate(variants):
+        for vi, (binary, label, env_m) in enumerate(variants):
             for t in threads:
                 out, wall_total = run([binary, os.path.join(HERE, "shear.toml"), "--threads", str(t),
                                        "--set", f"particles.file={packing}", "--set", f"stage.0.max_steps={a.steps + a.warm}",

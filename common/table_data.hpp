@@ -22,6 +22,7 @@ struct TableMetadata {
   int schema_version = table_schema::kSchemaVersion;
   double worst_identity_residual = 0.0;
   std::string derivatives;        // how dforce_ds / dvolume_ds were obtained
+  std::string content_digest;     // "crc32:xxxxxxxx" (common/table_digest.hpp); set when read from a file
 };
 
 struct TableData {

@@ -1,5 +1,6 @@
 #include "common/table_hdf5.hpp"
 
+#include <stdexcept>
 #include <vector>
 
 namespace munsat::h5 {
@@ -22,10 +23,11 @@ void Handle::reset() {
 void silence_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
 static void write_attribute(hid_t obj, const std::string& name, hid_t type, const void* data) {
-  if (H5Aexists(obj, name.c_str()) > 0) H5Adelete(obj, name.c_str());
+  if (H5Aexists(obj, name.c_str()) > 0 && H5Adelete(obj, name.c_str()) < 0)
+    throw std::runtime_error("cannot replace attribute " + name);
   Handle space(H5Screate(H5S_SCALAR));
   Handle attr(H5Acreate2(obj, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT));
-  if (attr.ok()) H5Awrite(attr.get(), type, data);
+  if (!attr.ok() || H5Awrite(attr.get(), type, data) < 0) throw std::runtime_error("cannot write attribute " + name);
 }
 
 void write_string_attribute(hid_t obj, const std::string& name, const std::string& value) {

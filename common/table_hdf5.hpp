@@ -35,6 +35,7 @@ class Handle {
 // Turns off HDF5's automatic error-stack printing (we report errors ourselves).
 void silence_errors();
 
+// Throw std::runtime_error naming the attribute when it cannot be written.
 void write_string_attribute(hid_t obj, const std::string& name, const std::string& value);
 void write_double_attribute(hid_t obj, const std::string& name, double value);
 void write_int_attribute(hid_t obj, const std::string& name, int value);

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "common/input_error.hpp"
+#include "common/table_digest.hpp"
 #include "common/table_hdf5.hpp"
 
 namespace munsat {
@@ -117,6 +118,7 @@ struct Reader {
 TableFile::TableFile(const std::string& path) : path_(path) {
   h5::silence_errors();
   if (!std::filesystem::exists(path)) throw FileFormatError(path, "file", "does not exist");
+  verify_table_file_checksum(path);  // before HDF5 parses anything
   const htri_t is = H5Fis_hdf5(path.c_str());
   if (is <= 0)
     throw FileFormatError(path, "file", "not an HDF5 file (a foreign or truncated file; expected a table "
@@ -140,6 +142,8 @@ TableFile::TableFile(const std::string& path) : path_(path) {
                                                         "table with this munsat-tablegen)", version, ts::kSchemaVersion));
     TableMetadata& m = header_.meta;
     m.file = path;
+    if (!h5::read_string_attribute(fid, std::string(ts::kAttrContentDigest), m.content_digest))
+      rd.fail("/ attribute content_digest", "missing (regenerate the table with this munsat-tablegen)");
     m.schema_version = version;
     h5::read_string_attribute(fid, std::string(ts::kAttrMaterial), m.material);
     h5::read_string_attribute(fid, std::string(ts::kAttrSpec), m.spec_toml);

@@ -36,6 +36,8 @@ inline constexpr std::string_view kAttrGapParametrisation = "gap_parametrisation
 inline constexpr std::string_view kAttrDerivatives = "derivatives";      // how d*_ds were obtained
 inline constexpr std::string_view kAttrWorstResidual = "worst_identity_residual";  // double
 inline constexpr std::string_view kAttrUnits = "units";                  // per-dataset attribute
+// "crc32:xxxxxxxx" over the whole content (common/table_digest.hpp); checked on open, recorded in checkpoints.
+inline constexpr std::string_view kAttrContentDigest = "content_digest";
 
 inline constexpr std::string_view kScalingText =
     "YADE scaling: R2 = larger radius, r = R2/R1 >= 1, u* = u_c R2/gamma, lengths / R2, "

@@ -5,8 +5,13 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <stdexcept>
 #include <tuple>
+
+#include <fmt/format.h>
+
+#include "common/input_error.hpp"
 
 #include "tablegen/meridian_root_finding.hpp"
 
@@ -81,8 +86,13 @@ BridgeFamily::BridgeFamily(BridgeParameters p, SolverAccuracy acc) : solver_(p, 
     }
     if (!bracketed && direction < 0) throw std::runtime_error("BridgeFamily: no rising part of d*(delta1) found");
   }
-  rupture_delta1_ = bracketed ? roots::brent(slope, lo, hi, slope_lo, slope_hi, kFoldDelta1Tol * hi)
-                              : d1_max;  // d* still rising at the largest admissible delta1 (not met in practice)
+  if (!bracketed)  // d* still rising at the largest admissible delta1: the fold is out of reach
+    throw InputError("theta", fmt::format("{}", p.theta_deg),
+                     fmt::format("no rupture point (fold of d*(delta1)) below the largest admissible filling angle "
+                                 "{} deg for r = {}, ustar = {}: the contact angle is too close to 90 deg for this "
+                                 "solver (the meridian interval psi1 - psi0 shrinks to zero)",
+                                 d1_max / std::numbers::pi * 180.0, p.r, p.ustar));
+  rupture_delta1_ = roots::brent(slope, lo, hi, slope_lo, slope_hi, kFoldDelta1Tol * hi);
   const BridgeSolution fold = solver_.solve(rupture_delta1_);
   rupture_gap_ = fold.properties.gap;
 
@@ -155,12 +165,17 @@ std::optional<BridgeProperties> BridgeFamily::stable_at_gap(double gap) const {
 }
 
 std::optional<BridgeSolution> BridgeFamily::stable_solution_at_gap(double gap) const {
-  if (!std::isfinite(gap) || gap < 0.0) return std::nullopt;
+  if (!std::isfinite(gap) || gap < -kContactRoundOff) return std::nullopt;
+  gap = std::max(gap, 0.0);
   const double slack = 1e-12 * rupture_gap_;  // rounding of a gap computed from rupture_gap()
   if (gap > rupture_gap_ + slack) return std::nullopt;
   if (gap >= rupture_gap_) return solve(rupture_delta1_);
   if (gap < min_gap_ - slack) return std::nullopt;
-  if (gap <= min_gap_) return solve(min_gap_delta1_);
+  if (gap <= min_gap_) {
+    BridgeSolution s = solve(min_gap_delta1_);
+    if (reaches_contact_) s.properties.gap = 0.0;  // contact: d* = 0 (the root found to ~f_tol)
+    return s;
+  }
 
   resample_branch();
   // Sample interval j with branch_[j].gap >= gap > branch_[j+1].gap (gaps fall along the branch).

@@ -16,7 +16,9 @@
 //     bracket between two branch samples (bisection whenever a step would leave it), starting from
 //     the root of the cubic Hermite model of d*(delta1) between them (typically 2-3 solves). The
 //     first call re-spaces the branch samples between fold and branch end (7 solves, once).
-//     Overlapping spheres (gap < 0) are not handled: nullopt.
+//     Overlapping spheres (gap < -kContactRoundOff) are not handled: nullopt.
+// A family whose d*(delta1) still rises at max_delta1 (no fold inside the admissible range: theta
+// within ~1e-6 deg of 90) throws munsat::InputError naming theta rather than report a wrong fold.
 // Checked (test_bridge_family, EveryCurveReaches...): every curve with r in [1, 1000], theta in [0, 89.5] deg,
 // u* in [0, 5000] reaches contact once delta1 may exceed 90 deg - theta (e.g. r = 10, theta = 0,
 // u* = 0: contact at delta1 = 98.4 deg); the min_gap() > 0 paths are kept for safety.
@@ -31,6 +33,10 @@
 
 namespace munsat::tablegen {
 
+// Gaps within this distance below 0 (gap / R2) are contact: the round-off of a gap computed from
+// positions and radii (a few ulp of 1).
+inline constexpr double kContactRoundOff = 1e-14;
+
 class BridgeFamily {
  public:
   explicit BridgeFamily(BridgeParameters p, SolverAccuracy acc = {});
@@ -42,7 +48,8 @@ class BridgeFamily {
   bool reaches_contact() const { return reaches_contact_; }
   double branch_end_delta1() const { return min_gap_delta1_; }  // rad, where min_gap() is reached
   // Stable bridge at this gap (rupture_gap filled); nullopt when none exists (gap > d_rupt,
-  // gap < min_gap, gap < 0, or not finite).
+  // gap < min_gap, gap < -kContactRoundOff, or not finite). A gap in [-kContactRoundOff, 0] is
+  // contact; the bridge at contact reports gap 0 exactly.
   std::optional<BridgeProperties> stable_at_gap(double gap) const;
   std::optional<BridgeSolution> stable_solution_at_gap(double gap) const;
   const BridgeSolver& solver() const { return solver_; }

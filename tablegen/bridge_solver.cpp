@@ -43,12 +43,21 @@ std::string number(double v) { return fmt::format("{}", v); }
 }  // namespace
 
 void validate(const BridgeParameters& p) {
-  if (!(std::isfinite(p.r) && p.r >= 1.0))
-    throw InputError("r", number(p.r), "allowed r >= 1 (R2/R1, larger over smaller radius), finite");
-  if (!(std::isfinite(p.theta_deg) && p.theta_deg >= 0.0 && p.theta_deg < 90.0))
-    throw InputError("theta", number(p.theta_deg), "allowed 0 <= theta < 90 (contact angle, degrees)");
-  if (!(std::isfinite(p.ustar) && p.ustar >= 0.0))
-    throw InputError("ustar", number(p.ustar), "allowed ustar >= 0 (u_c R2 / gamma), finite");
+  if (!(std::isfinite(p.r) && p.r >= 1.0 && p.r <= kMaxRadiusRatio))
+    throw InputError("r", number(p.r),
+                     fmt::format("allowed 1 <= r <= {:g} (R2/R1, larger over smaller radius; beyond, the smaller "
+                                 "sphere's scales fall below the meridian integration's resolution)",
+                                 kMaxRadiusRatio));
+  if (!(std::isfinite(p.theta_deg) && p.theta_deg >= 0.0 && p.theta_deg <= kMaxThetaDeg))
+    throw InputError("theta", number(p.theta_deg),
+                     fmt::format("allowed 0 <= theta <= {} (contact angle, degrees; closer to 90, 90 - theta is lost "
+                                 "to round-off)",
+                                 kMaxThetaDeg));
+  if (!(std::isfinite(p.ustar) && p.ustar >= 0.0 && p.ustar <= kMaxUstar))
+    throw InputError("ustar", number(p.ustar),
+                     fmt::format("allowed 0 <= ustar <= {:g} (u_c R2 / gamma; beyond, the bridge's scales fall below "
+                                 "the meridian integration's resolution)",
+                                 kMaxUstar));
 }
 
 // Everything about one bridge that precedes the meridian integration (explicit in delta1).
@@ -121,7 +130,7 @@ double BridgeSolver::room(double d1) const {
   const double psi0 = d1 + theta - 0.5 * pi;
   const double d2 = delta2_from_force(force_on_sphere(1.0 / p_.r, d1, theta, p_.ustar));
   const double psi1 = 0.5 * pi - d2 - theta;
-  return std::min(0.5 * pi - kGraphMarginRad - psi0, psi1 - psi0 - kGraphMarginRad);
+  return std::min(0.5 * pi - kGraphMarginRad - psi0, psi1 - psi0 - interval_margin(p_.theta_deg));
 }
 
 // Where room() is strictly decreasing: on (0, 90 deg - theta/2] the force on the smaller sphere,

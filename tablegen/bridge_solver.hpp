@@ -13,7 +13,7 @@
 // Admissible filling angles (decision, see BridgeSolver::max_delta1): delta1 may exceed
 // 90 deg - theta. The meridian stays a graph over the axis as long as psi stays in (-90, 90) deg;
 // since psi rises monotonically (d psi/ds = cos psi/rho + u* > 0) this holds while
-//   psi0 < 90 deg - margin   and   psi1 - psi0 > margin    (margin = kGraphMarginRad),
+//   psi0 < 90 deg - kGraphMarginRad   and   psi1 - psi0 > interval_margin(theta),
 // and delta2 always stays in the monotone range [0, 90 deg - theta/2] for r >= 1. Beyond
 // delta1 + theta = 90 deg the meridian leaves the smaller sphere with psi0 >= 0 (the liquid wets
 // more than the near hemisphere of the smaller sphere); the meniscus still lies outside both
@@ -24,7 +24,9 @@
 // curve); never call one object from two threads at once. Objects are movable, not copyable.
 // A destroyed solver's CVODES memory goes to a small pool of the destroying thread, from which the
 // next solver built on that thread takes it (no CVODES allocation per curve).
+#include <algorithm>
 #include <memory>
+#include <numbers>
 #include <span>
 #include <vector>
 
@@ -54,12 +56,29 @@ struct SolverAccuracy {
   double rel_tol = 1e-11;
 };
 
-// Throws munsat::InputError for parameters outside their ranges (r >= 1, 0 <= theta < 90, u* >= 0,
-// all finite).
+// Ranges where the solver is checked against analytic limits (test_bridge_solver, SolverRange...: the
+// sphere-plane limit F* r, d_rupt r at r = u* up to 1e12, and 1 - F* ~ u*^-1/2 at contact up to
+// u* = 1e12). CVODES fails from u* ~ 1e13 and returns wrong values from r ~ 1e16.
+inline constexpr double kMaxRadiusRatio = 1e12;
+inline constexpr double kMaxUstar = 1e12;
+// Near 90 deg the fold gap scales as (90 deg - theta)^2 (checked to 89.999999 deg); within 1e-6 deg of
+// 90 the distance 90 - theta carries less than 8 significant digits in double precision.
+inline constexpr double kMaxThetaDeg = 89.999999;
+
+// Throws munsat::InputError for parameters outside their ranges (1 <= r <= kMaxRadiusRatio,
+// 0 <= theta <= kMaxThetaDeg, 0 <= u* <= kMaxUstar, all finite).
 void validate(const BridgeParameters& p);
 
-// Smallest admissible separation of psi0 from 90 deg and from psi1 (rad).
+// Smallest admissible separation of psi0 from 90 deg (rad), and of psi1 from psi0 away from
+// theta = 90 deg.
 inline constexpr double kGraphMarginRad = 1e-3;
+// Near theta = 90 deg the whole tangent-angle interval psi1 - psi0 is below 2 (90 deg - theta), and
+// the family reaches its fold and contact at psi1 - psi0 ~ (90 deg - theta)/2: the interval margin is
+// then a fraction of 90 deg - theta (the same 1e-3 rad elsewhere, i.e. for theta < 90 - 5.7 deg).
+inline constexpr double kIntervalMarginFraction = 1e-2;
+inline double interval_margin(double theta_deg) {
+  return std::min(kGraphMarginRad, kIntervalMarginFraction * (90.0 - theta_deg) * std::numbers::pi / 180.0);
+}
 
 // One solve with its diagnostics and exact derivatives along the family (per radian of delta1).
 struct BridgeSolution {

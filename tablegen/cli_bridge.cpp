@@ -65,8 +65,10 @@ void run_solve(const BridgeOptions& o) {
                      "give exactly one of --gap D (stable branch) or --delta1 DEG");
   }
   const BridgeParameters p = validated_parameters(o);
-  if (has_gap && !(std::isfinite(o.gap) && o.gap >= 0.0))
-    throw InputError("gap", fmt::format("{}", o.gap), "allowed gap >= 0 (D/R2; overlapping spheres are not handled)");
+  if (has_gap && !(std::isfinite(o.gap) && o.gap >= -kContactRoundOff))
+    throw InputError("gap", fmt::format("{}", o.gap),
+                     fmt::format("allowed gap >= 0 (D/R2; gaps down to -{} are round-off of contact; overlapping "
+                                 "spheres are not handled)", kContactRoundOff));
   if (has_delta1 && !(std::isfinite(o.delta1_deg) && o.delta1_deg > 0.0))
     throw InputError("delta1", fmt::format("{}", o.delta1_deg), "allowed delta1 > 0 (degrees)");
 

@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <exception>
 
+#include "common/exit_status.hpp"
 #include "common/input_error.hpp"
 #include "tablegen/cli.hpp"
 
@@ -15,13 +16,26 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version are "errors" of status 0; every other parse error is bad input.
+    return app.exit(e) == 0 ? munsat::kExitOk : munsat::kExitBadInput;
   } catch (const munsat::InputError& e) {
     std::fprintf(stderr, "munsat-tablegen: %s\n", e.what());
-    return 2;
+    return munsat::kExitBadInput;
+  } catch (const munsat::FileFormatError& e) {
+    std::fprintf(stderr, "munsat-tablegen: %s\n", e.what());
+    return munsat::kExitBadInput;
+  } catch (const munsat::IoError& e) {
+    std::fprintf(stderr, "munsat-tablegen: write failed: %s\n", e.what());
+    return munsat::kExitIoFailed;
+  } catch (const munsat::RunFailure& e) {
+    std::fprintf(stderr, "munsat-tablegen: %s\n", e.what());
+    return munsat::kExitRunFailed;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "munsat-tablegen: out of memory\n");
+    return munsat::kExitRunFailed;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "munsat-tablegen: error: %s\n", e.what());
-    return 1;
+    std::fprintf(stderr, "munsat-tablegen: internal error: %s\n", e.what());
+    return munsat::kExitInternal;
   }
-  return 0;
+  return munsat::kExitOk;
 }

@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "common/exit_status.hpp"
+
 namespace munsat::tablegen {
 namespace {
 
@@ -32,7 +34,7 @@ constexpr double pi = std::numbers::pi;
 
 void check_flag(int flag, const char* function, const std::string& last_message) {
   if (flag < 0) {
-    throw std::runtime_error(std::string("CVODES ") + function + " failed with flag " + std::to_string(flag) +
+    throw RunFailure(std::string("CVODES ") + function + " failed with flag " + std::to_string(flag) +
                              (last_message.empty() ? "" : ": " + last_message));
   }
 }

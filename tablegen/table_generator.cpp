@@ -14,6 +14,7 @@
 
 #include <fmt/format.h>
 
+#include "common/memory_guard.hpp"
 #include "tablegen/bridge_family.hpp"
 
 namespace munsat::tablegen {
@@ -238,6 +239,15 @@ TableData generate_table(const TableSpec& spec, const GenerateOptions& opt, Gene
   t.s.resize(std::size_t(spec.n_gap));
   for (std::size_t j = 0; j < t.s.size(); ++j) t.s[j] = double(j) / double(t.s.size() - 1);
   t.s.back() = 1.0;
+  {
+    // The grid in memory (kNumQuantities doubles and a validity byte per point, the per-curve arrays),
+    // then twice more while it is written (the in-memory HDF5 file and its image).
+    const double points = double(t.n_u()) * double(t.n_t()) * double(t.n_r()) * double(t.n_gap());
+    const double curves = double(t.n_u()) * double(t.n_t()) * double(t.n_r());
+    const double bytes = 3.0 * points * (8.0 * double(table_schema::kNumQuantities) + 1.0) + curves * 64.0;
+    check_memory("grid", fmt::format("u* {} x theta {} x r {} x gap {}", t.n_u(), t.n_t(), t.n_r(), t.n_gap()),
+                 bytes, "this table grid");
+  }
   t.allocate();
 
   const std::size_t nc = t.n_curves();

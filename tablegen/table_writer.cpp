@@ -6,7 +6,10 @@
 #include <stdexcept>
 #include <vector>
 
+#include "common/atomic_file.hpp"
+#include "common/exit_status.hpp"
 #include "common/input_error.hpp"
+#include "common/table_digest.hpp"
 #include "common/table_hdf5.hpp"
 
 namespace munsat::tablegen {
@@ -22,7 +25,7 @@ void check_output_writable(const std::string& path) {
   const fs::path parent = fs::path(path).parent_path();
   if (!parent.empty() && !fs::is_directory(parent, ec))
     throw InputError("--out", path, "its directory " + parent.string() + " does not exist");
-  const std::string tmp = path + ".tmp";
+  const std::string tmp = temporary_path_for(path);
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
     if (!f) throw InputError("--out", path, "cannot be written (permission?): could not create " + tmp);
@@ -32,8 +35,10 @@ void check_output_writable(const std::string& path) {
 
 namespace {
 
-void fail(const std::string& file, const std::string& what) {
-  throw std::runtime_error("writing " + file + ": " + what);
+// The file is built in memory (HDF5 core driver, no backing store): every disk write is then ours,
+// checked, and an HDF5 error leaves nothing open on disk. A failure here is an HDF5 error in memory.
+[[noreturn]] void fail(const std::string& file, const std::string& what) {
+  throw std::runtime_error("building " + file + " in memory: " + what);
 }
 
 template <class T>
@@ -54,10 +59,14 @@ void write_dataset(hid_t fid, const std::string& file, std::string_view name, hi
 
 void write_table(const TableData& t, const std::string& path) {
   h5::silence_errors();
-  const std::string tmp = path + ".tmp";
+  const std::string& tmp = path;  // the in-memory file's name (messages only)
+  std::vector<unsigned char> image;
   {
-    Handle f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
-    if (!f.ok()) throw InputError("--out", path, "cannot be written (could not create " + tmp + ")");
+    Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
+    if (!fapl.ok() || H5Pset_fapl_core(fapl.get(), 1 << 20, /*backing_store=*/0) < 0)
+      fail(tmp, "cannot set up the HDF5 core driver");
+    Handle f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()));
+    if (!f.ok()) fail(tmp, "cannot create the file");
     const hid_t fid = f.get();
     for (const char* g : {"/axes", "/curve", "/bridge"}) {
       Handle grp(H5Gcreate2(fid, g, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
@@ -89,11 +98,16 @@ void write_table(const TableData& t, const std::string& path) {
       write_dataset(fid, tmp, "/bridge/" + std::string(ts::kBridgeQuantities[q]), H5T_NATIVE_DOUBLE, dbl, bdims,
                     t.bridge[q], ts::kUnits[q]);
     write_dataset(fid, tmp, ts::kBridgeValid, H5T_NATIVE_UINT8, H5T_STD_U8LE, bdims, t.valid, ts::kUnitsValid);
+    h5::write_string_attribute(fid, std::string(ts::kAttrContentDigest), table_content_digest(fid));
     if (H5Fflush(fid, H5F_SCOPE_GLOBAL) < 0) fail(tmp, "flush failed");
+    const ssize_t size = H5Fget_file_image(fid, nullptr, 0);
+    if (size <= 0) fail(tmp, "cannot take the file image");
+    image.resize(static_cast<std::size_t>(size));
+    if (H5Fget_file_image(fid, image.data(), image.size()) != size) fail(tmp, "cannot take the file image");
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) fail(path, "cannot rename " + tmp + " to it: " + ec.message());
+  std::vector<unsigned char> bytes = table_file_header(image);
+  bytes.insert(bytes.end(), image.begin(), image.end());
+  write_file_atomically(path, bytes);  // IoError naming the file and the system error
 }
 
 }  // namespace munsat::tablegen

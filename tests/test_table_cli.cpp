@@ -108,8 +108,8 @@ TEST(TableCli, BadInputsExitWithStatus2NamingTheKey) {
 
   const std::string foreign = spec_file("foreign.h5", "not a table");
   r = run("query --table " + foreign + " --r 1 --theta 0 --ustar 10 --gap 0.01");
-  EXPECT_NE(r.status, 0);
-  EXPECT_NE(r.out.find("not an HDF5 file"), std::string::npos) << r.out;
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("no munsat table header"), std::string::npos) << r.out;
 
   r = run("query --table " + (dir() / "t.h5").string() + " --r 1 --theta 0 --ustar 10 --gap 0.01 --method spline");
   EXPECT_EQ(r.status, 2);

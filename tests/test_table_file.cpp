@@ -10,7 +10,9 @@
 #include <limits>
 #include <string>
 
+#include "common/exit_status.hpp"
 #include "common/input_error.hpp"
+#include "common/table_digest.hpp"
 #include "common/table_reader.hpp"
 #include "tablegen/table_generator.hpp"
 #include "tablegen/table_spec.hpp"
@@ -90,6 +92,7 @@ void with_file(const std::string& path, const std::function<void(hid_t)>& f) {
   ASSERT_GE(fid, 0);
   f(fid);
   H5Fclose(fid);
+  munsat::reseal_table_file(path);  // the edit is what the test checks, not the file checksum
 }
 
 void write_string_attr(hid_t obj, const char* name, const std::string& v) {
@@ -186,7 +189,7 @@ TEST(TableFile, RejectsMissingForeignAndTruncatedFiles) {
   expect_format_error([] { munsat::TableFile f((temp_dir() / "missing.h5").string()); }, {"missing.h5", "does not exist"});
   const std::string text = (temp_dir() / "text.h5").string();
   std::ofstream(text) << "this is not HDF5\n";
-  expect_format_error([&] { munsat::TableFile f(text); }, {"text.h5", "not an HDF5 file"});
+  expect_format_error([&] { munsat::TableFile f(text); }, {"text.h5", "no munsat table header"});
   // Truncated: the first half of a good file.
   const std::string trunc = (temp_dir() / "truncated.h5").string();
   {
@@ -205,7 +208,7 @@ TEST(TableFile, RejectsMissingForeignAndTruncatedFiles) {
   const std::string foreign = (temp_dir() / "foreign.h5").string();
   const hid_t fid = H5Fcreate(foreign.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   H5Fclose(fid);
-  expect_format_error([&] { munsat::TableFile f(foreign); }, {"foreign.h5", "format", "not a munsat capillary table"});
+  expect_format_error([&] { munsat::TableFile f(foreign); }, {"foreign.h5", "no munsat table header"});
 }
 
 TEST(TableFile, RejectsWrongFormatOrSchemaVersion) {
@@ -279,6 +282,6 @@ TEST(TableFile, WriteGoesThroughTmpAndRename) {
   munsat::tablegen::write_table(table(), p);
   EXPECT_TRUE(fs::exists(p));
   EXPECT_FALSE(fs::exists(p + ".tmp"));
-  EXPECT_THROW(munsat::tablegen::write_table(table(), "/nonexistent-dir/x.h5"), munsat::InputError);
+  EXPECT_THROW(munsat::tablegen::write_table(table(), "/nonexistent-dir/x.h5"), munsat::IoError);
   EXPECT_FALSE(fs::exists("/nonexistent-dir/x.h5"));
 }

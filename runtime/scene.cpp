@@ -1,6 +1,7 @@
 #include "runtime/scene.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -188,6 +189,73 @@ void apply_override(toml::table& root, const std::string& ov) {
   else cur->insert_or_assign(seg.back(), value);
 }
 
+// Splits a line into numbers; false when a token is not a number (strtod must consume all of it).
+bool parse_numbers(const std::string& line, std::vector<double>& out, std::string& bad_token) {
+  out.clear();
+  std::istringstream ls(line);
+  std::string tok;
+  while (ls >> tok) {
+    char* end = nullptr;
+    const double v = std::strtod(tok.c_str(), &end);
+    if (end == tok.c_str() || *end != '\0') {
+      bad_token = tok;
+      return false;
+    }
+    out.push_back(v);
+  }
+  return true;
+}
+
+// A packing file of munsat-run --export-packing: line 1 a comment, line 2 the cell matrix H (9
+// numbers, row-major, m), then one sphere "x y z r" (m) per line; blank lines and lines starting
+// with '#' are skipped. Every line is checked: a bad one is named by file:line and what was expected.
+void read_packing_file(Scene& sc) {
+  const std::string& path = sc.file;
+  std::ifstream in(path);
+  if (!in) throw InputError("particles.file", path, "a readable packing file (munsat-run --export-packing)");
+  std::string line;
+  std::vector<double> v;
+  std::string bad;
+  long number = 0;
+  bool have_cell = false;
+  auto where = [&] { return path + ":" + std::to_string(number); };
+  auto shown = [&] { return line.size() > 80 ? line.substr(0, 77) + "..." : line; };
+  while (std::getline(in, line)) {
+    ++number;
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    if (!have_cell) {
+      if (!parse_numbers(line, v, bad) || v.size() != 9)
+        throw InputError("particles.file", where(),
+                         "expected the cell matrix H: 9 numbers (row-major, m), got \"" + shown() + "\"");
+      for (int c = 0; c < 9; ++c) {
+        if (!std::isfinite(v[c]))
+          throw InputError("particles.file", where(), "cell matrix entry " + std::to_string(c) + " is " + fmtd(v[c]) +
+                                                          ": every entry must be finite");
+        sc.cell_matrix[c] = v[c];
+      }
+      for (int c = 0; c < 3; ++c)
+        if (!(v[4 * c] > 0.0))
+          throw InputError("particles.file", where(),
+                           "cell matrix diagonal entry H" + std::to_string(c) + std::to_string(c) + " = " +
+                               fmtd(v[4 * c]) + ": the diagonal (cell edge lengths, m) must be > 0");
+      have_cell = true;
+      continue;
+    }
+    if (!parse_numbers(line, v, bad) || v.size() != 4)
+      throw InputError("particles.file", where(), "expected a sphere 'x y z r' (4 numbers, m), got \"" + shown() + "\"");
+    for (int c = 0; c < 4; ++c)
+      if (!std::isfinite(v[c]))
+        throw InputError("particles.file", where(), "non-finite value " + fmtd(v[c]) + " in \"" + shown() + "\"");
+    if (!(v[3] > 0.0)) throw InputError("particles.file", where(), "radius " + fmtd(v[3]) + " must be > 0 (m)");
+    sc.positions.push_back({v[0], v[1], v[2], v[3]});
+  }
+  if (in.bad()) throw InputError("particles.file", path, "read error");
+  if (!have_cell) throw InputError("particles.file", path, "no cell matrix line (9 numbers) found");
+  if (sc.positions.empty()) throw InputError("particles.file", path, "at least one 'x y z r' line");
+  for (int c = 0; c < 3; ++c) sc.cell_size[c] = sc.cell_matrix[4 * c];
+}
+
 const std::string kStageTypes = "generate, compact, stabilize, strain_path, triaxial, wet";
 
 }  // namespace
@@ -247,6 +315,8 @@ Scene parse_scene(const std::string& text, const std::string& source,
           if (auto d = x->as_floating_point()) v[c] = d->get();
           else if (auto i = x->as_integer()) v[c] = static_cast<double>(i->get());
           else throw InputError(key, node_str(*e), "expected numbers [x, y, z, r] (m)");
+          if (!std::isfinite(v[c]))
+            throw InputError(key, node_str(*e), "expected finite numbers [x, y, z, r] (m)");
         }
         if (!(v[3] > 0.0) || !std::isfinite(v[3]))
           throw InputError(key + ".r", fmtd(v[3]), "radius must be > 0 (m)");
@@ -256,19 +326,7 @@ Scene parse_scene(const std::string& text, const std::string& source,
     sc.file = r.str("file", "");
     if (!sc.file.empty()) {
       if (!sc.positions.empty()) throw InputError("particles.file", sc.file, "give either particles.file or particles.positions");
-      std::ifstream in(sc.file);
-      if (!in) throw InputError("particles.file", sc.file, "a readable packing file (munsat-run --export-packing)");
-      std::string line;
-      std::getline(in, line);
-      for (int c = 0; c < 9; ++c)
-        if (!(in >> sc.cell_matrix[c])) throw InputError("particles.file", sc.file, "line 2: the 9 entries of the cell matrix H");
-      std::array<double, 4> v{};
-      while (in >> v[0] >> v[1] >> v[2] >> v[3]) {
-        if (!(v[3] > 0.0)) throw InputError("particles.file", sc.file, "radii must be > 0");
-        sc.positions.push_back(v);
-      }
-      if (sc.positions.empty()) throw InputError("particles.file", sc.file, "at least one 'x y z r' line");
-      for (int c = 0; c < 3; ++c) sc.cell_size[c] = sc.cell_matrix[4 * c];
+      read_packing_file(sc);
     }
     r.finish("count, radius_min, radius_max, positions, file, allow_overlap");
   }
@@ -283,7 +341,7 @@ Scene parse_scene(const std::string& text, const std::string& source,
         if (auto d = x->as_floating_point()) v = d->get();
         else if (auto i = x->as_integer()) v = static_cast<double>(i->get());
         else throw InputError("cell.size", node_str(*n), "expected [Lx, Ly, Lz] > 0 (m)");
-        if (!(v > 0.0)) throw InputError("cell.size", node_str(*n), "expected [Lx, Ly, Lz] > 0 (m)");
+        if (!(v > 0.0) || !std::isfinite(v)) throw InputError("cell.size", node_str(*n), "expected [Lx, Ly, Lz] > 0 and finite (m)");
         sc.cell_size[c] = v;
       }
     }

@@ -1,6 +1,6 @@
 #pragma once
 // Shared by tests/test_wet_*.cpp: a small capillary table (generated once, cached in the build
-// directory; never the full default table) and helpers.
+// directory, named by the file format version and the spec; never the full default table) and helpers.
 #include <unistd.h>
 
 #include <filesystem>
@@ -34,7 +34,7 @@ inline const std::string& table_path() {
     namespace fs = std::filesystem;
     const fs::path dir = fs::path(MUNSAT_BINARY_DIR) / "test_cache";
     fs::create_directories(dir);
-    const fs::path f = dir / ("wet_small_v1_" + std::to_string(std::hash<std::string>{}(kSpec)) + ".h5");
+    const fs::path f = dir / ("wet_small_v2_" + std::to_string(std::hash<std::string>{}(kSpec)) + ".h5");
     if (!fs::exists(f)) {
       munsat::tablegen::GenerateOptions opt;
       opt.progress = false;

@@ -11,5 +11,9 @@ foreach(src ${MUNSAT_TEST_SOURCES})
   target_link_libraries(${name} PRIVATE ${MUNSAT_TEST_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     MUNSAT_SOURCE_DIR="${MUNSAT_SOURCE_ROOT}" MUNSAT_BINARY_DIR="${CMAKE_BINARY_DIR}")
-  gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} DISCOVERY_TIMEOUT 60)
+  # Passive OpenMP waiting: the suite checks results (bitwise the same at any wait policy), not
+  # speed, and spinning threads starve each other when the machine is busy (on 2 cores under a
+  # load of 13, a 2-thread run took 5.5 s passive, 31.6 s with libgomp's default spinning).
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT OMP_WAIT_POLICY=passive)
 endforeach()

@@ -17,7 +17,7 @@ option(MUNSAT_NATIVE "Compile for the build machine's CPU (-march=native)" OFF)
 
 # Every dependency is a Debian package installed by scripts/setup.sh; nothing is fetched.
 find_package(SUNDIALS 6 REQUIRED COMPONENTS cvodes)
-find_package(HDF5 REQUIRED COMPONENTS C CXX)
+find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(CLI11 REQUIRED)

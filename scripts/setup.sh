@@ -6,7 +6,7 @@ packages=(
   build-essential cmake pkg-config git
   libsundials-dev libhdf5-dev libeigen3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libcli11-dev libtomlplusplus-dev libfmt-dev nlohmann-json3-dev libnanoflann-dev zlib1g-dev
+  libcli11-dev libtomlplusplus-dev libfmt-dev nlohmann-json3-dev zlib1g-dev
   python3 python3-numpy python3-matplotlib python3-h5py
 )
 missing=()

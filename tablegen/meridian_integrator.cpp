@@ -1,5 +1,7 @@
-// CVODES set-up follows the SUNDIALS 6 cvodes examples: SUNContext, serial N_Vectors, Adams with a
-// fixed-point nonlinear solver, error-controlled quadratures; every return flag is checked.
+// CVODES set-up follows the SUNDIALS cvodes examples: SUNContext, serial N_Vectors, Adams with a
+// fixed-point nonlinear solver, error-controlled quadratures; every return flag is checked. Builds
+// with SUNDIALS 6 (Debian's 6.4) and 7: the two places where their APIs differ (the context's
+// communicator, the error handler) are new_context() and capture_errors().
 #include "tablegen/meridian_integrator.hpp"
 
 #include <cvodes/cvodes.h>
@@ -9,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
@@ -38,6 +41,37 @@ void check_flag(int flag, const char* function, const std::string& last_message)
                              (last_message.empty() ? "" : ": " + last_message));
   }
 }
+
+#if SUNDIALS_VERSION_MAJOR >= 7
+constexpr SUNComm kNoComm = SUN_COMM_NULL;
+#else
+constexpr std::nullptr_t kNoComm = nullptr;
+#endif
+
+SUNContext new_context() {
+  SUNContext context = nullptr;
+  check_flag(SUNContext_Create(kNoComm, &context), "SUNContext_Create", "");
+  return context;
+}
+
+// CVODES's error messages go to *message (used to complete the exception of a failed call) instead
+// of stderr: through the context's handler stack (SUNDIALS 7) or the integrator's handler (6).
+#if SUNDIALS_VERSION_MAJOR >= 7
+void store_message(int, const char* function, const char*, const char* msg, SUNErrCode, void* data, SUNContext) {
+  *static_cast<std::string*>(data) = std::string(function) + ": " + msg;
+}
+void capture_errors(SUNContext context, void*, std::string* message) {
+  check_flag(SUNContext_ClearErrHandlers(context), "SUNContext_ClearErrHandlers", "");
+  check_flag(SUNContext_PushErrHandler(context, &store_message, message), "SUNContext_PushErrHandler", "");
+}
+#else
+void store_message(int, const char* module, const char* function, char* msg, void* data) {
+  *static_cast<std::string*>(data) = std::string(module) + "." + function + ": " + msg;
+}
+void capture_errors(SUNContext, void* cvode, std::string* message) {
+  check_flag(CVodeSetErrHandlerFn(cvode, &store_message, message), "CVodeSetErrHandlerFn", "");
+}
+#endif
 
 template <class T>
 T* check_pointer(T* p, const char* function) {
@@ -111,7 +145,7 @@ struct ExplicitCorrector {
 ExplicitCorrector& corrector(SUNNonlinearSolver nls) { return *static_cast<ExplicitCorrector*>(nls->content); }
 SUNNonlinearSolver_Type corrector_type(SUNNonlinearSolver) { return SUNNONLINEARSOLVER_FIXEDPOINT; }
 int corrector_initialize(SUNNonlinearSolver) { return SUN_NLS_SUCCESS; }
-int corrector_solve(SUNNonlinearSolver nls, N_Vector, N_Vector ycor, N_Vector w, double tol, booleantype, void* mem) {
+int corrector_solve(SUNNonlinearSolver nls, N_Vector, N_Vector ycor, N_Vector w, double tol, sunbooleantype, void* mem) {
   ExplicitCorrector& c = corrector(nls);
   c.iters = 1;
   const int flag = c.sys(ycor, ycor, mem);  // ycor = G(0), in place (G reads ycor before writing)
@@ -246,12 +280,8 @@ struct MeridianIntegrator::Impl {
     quadrature_rates_cs(self->at_cos, self->at_sin, self->at_rho, self->ustar, N_VGetArrayPointer(qdot));
     return 0;
   }
-  static void error_handler(int, const char* module, const char* function, char* msg, void* data) {
-    static_cast<Impl*>(data)->last_message = std::string(module) + "." + function + ": " + msg;
-  }
-
   Impl() {
-    check_flag(SUNContext_Create(nullptr, &context), "SUNContext_Create", "");
+    context = new_context();
     y = check_pointer(N_VNew_Serial(kStates, context), "N_VNew_Serial");
     abs_tol = check_pointer(N_VNew_Serial(kStates, context), "N_VNew_Serial");
     quad = check_pointer(N_VNew_Serial(kQuadratures, context), "N_VNew_Serial");
@@ -267,7 +297,7 @@ struct MeridianIntegrator::Impl {
     N_VConst(0.0, quad);
     N_VConst(1e-12, quad_abs_tol);
     cvode = check_pointer(CVodeCreate(CV_ADAMS, context), "CVodeCreate");
-    check_flag(CVodeSetErrHandlerFn(cvode, &Impl::error_handler, this), "CVodeSetErrHandlerFn", "");
+    capture_errors(context, cvode, &last_message);
     check_flag(CVodeInit(cvode, &Impl::rhs, 0.0, y), "CVodeInit", last_message);
     check_flag(CVodeSetUserData(cvode, this), "CVodeSetUserData", last_message);
     check_flag(CVodeSVtolerances(cvode, 1e-10, abs_tol), "CVodeSVtolerances", last_message);
@@ -330,12 +360,8 @@ struct MeridianIntegrator::Batch {
     }
     return 0;
   }
-  static void error_handler(int, const char* module, const char* function, char* msg, void* data) {
-    static_cast<Batch*>(data)->last_message = std::string(module) + "." + function + ": " + msg;
-  }
-
   Batch(int count, int entries) : n(count), block(entries), psi0(count), span(count), force(count) {
-    check_flag(SUNContext_Create(nullptr, &context), "SUNContext_Create", "");
+    context = new_context();
     y = check_pointer(N_VNew_Serial(block * n, context), "N_VNew_Serial");
     abs_tol = check_pointer(N_VNew_Serial(block * n, context), "N_VNew_Serial");
     check_flag(N_VEnableFusedOps_Serial(y, SUNTRUE), "N_VEnableFusedOps_Serial", "");
@@ -349,7 +375,7 @@ struct MeridianIntegrator::Batch {
     N_VConst(0.0, y);
     N_VConst(1e-12, abs_tol);
     cvode = check_pointer(CVodeCreate(CV_ADAMS, context), "CVodeCreate");
-    check_flag(CVodeSetErrHandlerFn(cvode, &Batch::error_handler, this), "CVodeSetErrHandlerFn", "");
+    capture_errors(context, cvode, &last_message);
     check_flag(CVodeInit(cvode, &Batch::rhs, 0.0, y), "CVodeInit", last_message);
     check_flag(CVodeSetUserData(cvode, this), "CVodeSetUserData", last_message);
     check_flag(CVodeSVtolerances(cvode, 1e-10, abs_tol), "CVodeSVtolerances", last_message);

@@ -8,7 +8,7 @@ endif()
 foreach(src ${MUNSAT_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE ${MUNSAT_TEST_LIBS} GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${MUNSAT_TEST_LIBS} fmt::fmt OpenMP::OpenMP_CXX GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     MUNSAT_SOURCE_DIR="${MUNSAT_SOURCE_ROOT}" MUNSAT_BINARY_DIR="${CMAKE_BINARY_DIR}")
   # Passive OpenMP waiting: the suite checks results (bitwise the same at any wait policy), not

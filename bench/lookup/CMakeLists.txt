@@ -2,6 +2,6 @@
 add_executable(bench_lookup bench_lookup.cpp)
 target_link_libraries(bench_lookup PRIVATE munsat_tablegen benchmark::benchmark)
 add_executable(lookup_accuracy lookup_accuracy.cpp closed_forms.hpp)
-target_link_libraries(lookup_accuracy PRIVATE munsat_tablegen)
+target_link_libraries(lookup_accuracy PRIVATE munsat_tablegen OpenMP::OpenMP_CXX)
 add_executable(tensor_accuracy tensor_accuracy.cpp)
-target_link_libraries(tensor_accuracy PRIVATE munsat_tablegen)
+target_link_libraries(tensor_accuracy PRIVATE munsat_tablegen OpenMP::OpenMP_CXX)

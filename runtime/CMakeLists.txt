@@ -1,5 +1,6 @@
 # munsat_runtime: the DEM (engine, scene, stages, output); munsat-run: its CLI.
-add_library(munsat_runtime STATIC engine.cpp scene.cpp runner.cpp cli.cpp hdf5_series.cpp wet_coupling.cpp)
+add_library(munsat_runtime STATIC engine.cpp scene.cpp runner.cpp stages.cpp output_columns.cpp vtk_output.cpp
+  checkpoint.cpp cli.cpp hdf5_series.cpp wet_coupling.cpp)
 # Public: Eigen (engine.hpp); the rest is used in the .cpp files only.
 target_link_libraries(munsat_runtime PUBLIC munsat_common Eigen3::Eigen
   PRIVATE fmt::fmt tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX CLI11::CLI11)

@@ -15,6 +15,7 @@
 #include "common/input_error.hpp"
 #include "common/memory_guard.hpp"
 #include "runtime/cli.hpp"
+#include "runtime/output_columns.hpp"
 #include "runtime/runner.hpp"
 #include "runtime/scene.hpp"
 
@@ -65,7 +66,7 @@ int run_cli(int argc, char** argv) {
   std::string scene_path, resume;
   std::vector<std::string> sets;
   RunOptions opt;
-  bool print_default = false;
+  bool print_default = false, print_columns = false;
   app.add_option("scene", scene_path, "scene file (TOML, SI units)");
   app.add_option("--set", sets, "override a scene key, e.g. --set stage.2.rate=5.0 (stage index 0-based)");
   app.add_option("--resume", resume, "continue a run from a checkpoint file")->check(kNotAnOption);
@@ -79,6 +80,7 @@ int run_cli(int argc, char** argv) {
       ->check(kNotAnOption);
   app.add_flag("--quiet,-q", opt.quiet, "no progress lines or summary");
   app.add_flag("--print-default-scene", print_default, "print the embedded default scene and exit");
+  app.add_flag("--print-columns", print_columns, "print the output columns (CSV, HDF5) as a Markdown table and exit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -87,6 +89,10 @@ int run_cli(int argc, char** argv) {
   }
   if (print_default) {
     std::fputs(default_scene_text().c_str(), stdout);
+    return 0;
+  }
+  if (print_columns) {
+    std::fputs(column_table_markdown().c_str(), stdout);
     return 0;
   }
   try {

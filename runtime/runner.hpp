@@ -1,6 +1,12 @@
 #pragma once
-// Runs a scene's stages on the engine: controllers (servo / strain paths), measurements (CSV),
-// VTK frames, progress line, checkpoints (atomic) and resume.
+// Runs a scene's stages on the engine. The parts live in their own files:
+//   runner.cpp          the step loop, measurements and their output (CSV / HDF5 rows, progress
+//                       line, final summary)
+//   stages.cpp          what each stage type does: start, the controller of the cell (servo,
+//                       strain path), the end test; generation of a random packing
+//   output_columns.cpp  the output columns (CSV, HDF5, documentation)
+//   vtk_output.cpp      VTK frames
+//   checkpoint.cpp      checkpoints (atomic) and resume
 #include <cstdint>
 #include <fstream>
 #include <memory>
@@ -10,6 +16,7 @@
 
 #include "runtime/engine.hpp"
 #include "runtime/hdf5_series.hpp"
+#include "runtime/measure.hpp"
 #include "runtime/scene.hpp"
 #include "runtime/wet_coupling.hpp"
 
@@ -22,30 +29,6 @@ struct RunOptions {
   std::string checkpoint_override; // write checkpoints here instead of output.checkpoint
   std::string export_packing;      // write the final packing as text (cell + x y z r) here
 };
-
-// One row of measurements (also the final summary).
-struct Measure {
-  std::int64_t step = 0;
-  double time = 0.0;
-  int stage = 0;
-  std::string stage_type;
-  Vec3 eps = Vec3::Zero();  // stage strains, compression positive (eps1, eps2, eps3)
-  double eps_norm = 0.0, eps_v = 0.0;
-  Mat3 sigma = Mat3::Zero(), sigma_n = Mat3::Zero(), sigma_t = Mat3::Zero();
-  double p = 0.0, q = 0.0, p_n = 0.0, q_n = 0.0, p_t = 0.0, q_t = 0.0;
-  double porosity = 0.0, volume = 0.0, z = 0.0, z_mech = 0.0;
-  std::int64_t n_contacts = 0, n_rattlers = 0;
-  double unbalanced = 0.0, kinetic = 0.0, dt = 0.0;
-  bool wet = false;  // wet scene: the capillary columns below are written
-  WetMeasure w;
-};
-
-// p, q of Eqs. 8-9 with axis 1 = x: S1 = s11, S3 = (s22 + s33)/2.
-inline void p_q(const Mat3& s, double& p, double& q) {
-  const double s1 = s(0, 0), s3 = 0.5 * (s(1, 1) + s(2, 2));
-  p = (s1 + 2.0 * s3) / 3.0;
-  q = s1 - s3;
-}
 
 struct StageState {
   std::int32_t index = 0;
@@ -76,7 +59,7 @@ class Runner {
   std::vector<double> frame_times;
 
   Measure measure();
-  void write_checkpoint(const std::string& path) const;
+  void write_checkpoint(const std::string& path) const;  // runtime/checkpoint.hpp
   std::string checkpoint_path() const;
   void write_vtk();
   void export_packing(const std::string& path) const;
@@ -89,11 +72,11 @@ class Runner {
   void generate(const StageSpec& s);
   void start_stage();
   bool stage_done(const StageSpec& s);
+  bool strain_target_reached(const StageSpec& s) const;  // strain_path / triaxial: the stage's strain
   void control(const StageSpec& s);
   void servo_axis(int k, double target, const StageSpec& s);
   void write_row(const Measure& m);
   void progress(const StageSpec& s, bool force);
-  void read_checkpoint(const std::string& path);
   std::unique_ptr<std::ofstream> csv_;
   std::unique_ptr<Hdf5Series> h5_;
   bool csv_header_needed_ = true;
@@ -105,6 +88,8 @@ class Runner {
   std::vector<Measure> stage_ends_;
   std::unique_ptr<WetCoupling> wet_;
   void init_wet();
+  void print_stage_end(const StageSpec& s, const Measure& m);
+  void print_summary(const char* simd, const std::string& checkpoint);
 };
 
 std::string path_join(const std::string& dir, const std::string& file);

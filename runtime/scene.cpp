@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <optional>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -256,8 +257,6 @@ void read_packing_file(Scene& sc) {
   for (int c = 0; c < 3; ++c) sc.cell_size[c] = sc.cell_matrix[4 * c];
 }
 
-const std::string kStageTypes = "generate, compact, stabilize, strain_path, triaxial, wet";
-
 }  // namespace
 
 Scene parse_scene(const std::string& text, const std::string& source,
@@ -381,13 +380,16 @@ Scene parse_scene(const std::string& text, const std::string& source,
       st.key = pre;
       st.file_index = static_cast<int>(k);
       const bool skip = r.boolean("skip", false);
-      st.type = r.str("type", "");
-      if (st.type.empty()) throw InputError(pre + ".type", "(missing)", "one of " + kStageTypes);
-      st.max_steps = st.type == "wet"
+      const std::string type = r.str("type", "");
+      if (type.empty()) throw InputError(pre + ".type", "(missing)", "one of " + stage_type_list());
+      const std::optional<StageType> parsed = parse_stage_type(type);
+      if (!parsed) throw InputError(pre + ".type", "\"" + type + "\"", "one of " + stage_type_list());
+      st.type = *parsed;
+      st.max_steps = st.type == StageType::wet
                          ? r.integer("max_steps", st.max_steps, 0, INT64_MAX, "an integer >= 0 (0: impose u_c only)")
                          : r.integer("max_steps", st.max_steps, 1, INT64_MAX, "an integer >= 1");
       std::string allowed = "type, skip, max_steps";
-      if (st.type != "generate") {
+      if (st.type != StageType::generate) {
         if (r.get("damping")) st.damping = r.num("damping", 0.0, 0, 1, true, false, "[0, 1) (Cundall damping of this stage)");
         allowed += ", damping";
       }
@@ -400,36 +402,41 @@ Scene parse_scene(const std::string& text, const std::string& source,
         st.gain = r.num("gain", st.gain, 0, 1, false, true, "(0, 1]");
         allowed += ", p, unbalanced_tol, stress_tol, max_rate, gain";
       };
-      if (st.type == "generate") {
-        st.porosity = r.num("porosity", st.porosity, 0.4, 1.0, true, false, "[0.4, 1)");
-        st.seed = r.integer("seed", st.seed, 0, INT64_MAX, "an integer >= 0");
-        allowed += ", porosity, seed";
-      } else if (st.type == "compact") {
-        servo();
-        st.friction_deg = r.num("friction_deg", sc.friction_deg, 0, 90, true, false, "[0, 90) degrees");
-        allowed += ", friction_deg";
-      } else if (st.type == "stabilize") {
-        servo();
-      } else if (st.type == "wet") {
-        servo();
-        if (!r.get("u_c")) throw InputError(pre + ".u_c", "(missing)", "required for a wet stage: > 0 (Pa)");
-        st.u_c = r.num("u_c", 0.0, 0, 1e300, false, true, "> 0 (Pa, capillary pressure u_a - u_w)");
-        st.form_distant = r.boolean("form_distant", false);
-        allowed += ", u_c, form_distant";
-      } else if (st.type == "strain_path") {
-        st.R = r.num("R", st.R, 0, 1e300, true, true, "R >= 0 (Eq. 6; R = 0 is the oedometric path)");
-        st.rate = r.num("rate", st.rate, 0, 1e300, false, true, "> 0 (1/s)");
-        st.target = r.num("target", st.target, 0, 1e300, false, true, "> 0 (||eps|| of Eq. 7)");
-        allowed += ", R, rate, target";
-      } else if (st.type == "triaxial") {
-        servo();
-        st.rate = r.num("rate", st.rate, 0, 1e300, false, true, "> 0 (1/s)");
-        st.target_eps1 = r.num("target_eps1", st.target_eps1, 0, 1e300, false, true, "> 0");
-        if (r.get("lateral_stress"))
-          st.lateral_stress = r.num("lateral_stress", 0, 0, 1e300, false, true, "> 0 (Pa)");
-        allowed += ", rate, target_eps1, lateral_stress";
-      } else {
-        throw InputError(pre + ".type", "\"" + st.type + "\"", "one of " + kStageTypes);
+      switch (st.type) {
+        case StageType::generate:
+          st.porosity = r.num("porosity", st.porosity, 0.4, 1.0, true, false, "[0.4, 1)");
+          st.seed = r.integer("seed", st.seed, 0, INT64_MAX, "an integer >= 0");
+          allowed += ", porosity, seed";
+          break;
+        case StageType::compact:
+          servo();
+          st.friction_deg = r.num("friction_deg", sc.friction_deg, 0, 90, true, false, "[0, 90) degrees");
+          allowed += ", friction_deg";
+          break;
+        case StageType::stabilize:
+          servo();
+          break;
+        case StageType::wet:
+          servo();
+          if (!r.get("u_c")) throw InputError(pre + ".u_c", "(missing)", "required for a wet stage: > 0 (Pa)");
+          st.u_c = r.num("u_c", 0.0, 0, 1e300, false, true, "> 0 (Pa, capillary pressure u_a - u_w)");
+          st.form_distant = r.boolean("form_distant", false);
+          allowed += ", u_c, form_distant";
+          break;
+        case StageType::strain_path:
+          st.R = r.num("R", st.R, 0, 1e300, true, true, "R >= 0 (Eq. 6; R = 0 is the oedometric path)");
+          st.rate = r.num("rate", st.rate, 0, 1e300, false, true, "> 0 (1/s)");
+          st.target = r.num("target", st.target, 0, 1e300, false, true, "> 0 (||eps|| of Eq. 7)");
+          allowed += ", R, rate, target";
+          break;
+        case StageType::triaxial:
+          servo();
+          st.rate = r.num("rate", st.rate, 0, 1e300, false, true, "> 0 (1/s)");
+          st.target_eps1 = r.num("target_eps1", st.target_eps1, 0, 1e300, false, true, "> 0");
+          if (r.get("lateral_stress"))
+            st.lateral_stress = r.num("lateral_stress", 0, 0, 1e300, false, true, "> 0 (Pa)");
+          allowed += ", rate, target_eps1, lateral_stress";
+          break;
       }
       r.finish(allowed);
       if (!skip) sc.stages.push_back(st);
@@ -439,11 +446,11 @@ Scene parse_scene(const std::string& text, const std::string& source,
   if (sc.wet() && sc.table.empty())
     throw InputError("material.table", "(missing)", "a capillary table file (munsat-tablegen generate) for the wet stages");
   for (std::size_t k = 1; k < sc.stages.size(); ++k)
-    if (sc.stages[k].type == "generate")
+    if (sc.stages[k].type == StageType::generate)
       throw InputError(sc.stages[k].key + ".type", "\"generate\"", "generate must be the first (not skipped) stage");
-  const bool gen = sc.stages[0].type == "generate";
+  const bool gen = sc.stages[0].type == StageType::generate;
   if (!gen && sc.positions.empty())
-    throw InputError(sc.stages[0].key + ".type", "\"" + sc.stages[0].type + "\"",
+    throw InputError(sc.stages[0].key + ".type", "\"" + std::string(stage_name(sc.stages[0].type)) + "\"",
                      "the first stage must be generate unless particles.positions lists the particles");
   if (!sc.positions.empty()) {
     if (gen) throw InputError(sc.stages[0].key + ".type", "\"generate\"", "not allowed with particles.positions");

@@ -8,10 +8,12 @@
 #include <string>
 #include <vector>
 
+#include "runtime/stage_type.hpp"
+
 namespace munsat::runtime {
 
 struct StageSpec {
-  std::string type;  // generate | compact | stabilize | wet | strain_path | triaxial
+  StageType type = StageType::generate;
   std::string key;     // "stage.N", N = file_index
   int file_index = 0;  // index in the scene file's [[stage]] array (skipped stages keep their numbers)
   std::int64_t max_steps = 10'000'000;
@@ -33,7 +35,7 @@ struct StageSpec {
   double lateral_stress = std::numeric_limits<double>::quiet_NaN();  // triaxial (Pa); NaN: current
   double target_eps1 = 0.1;  // triaxial: eps1 at which the stage ends
   bool p_given = false;
-  // wet (issue 5): impose the capillary pressure u_c (Pa) with bridges at every contact, then
+  // wet: impose the capillary pressure u_c (Pa) with bridges at every contact, then
   // re-equilibrate at the total mean stress p (servo on Sigma = sigma_cont + sigma_cap)
   double u_c = 0.0;
   bool form_distant = false;  // also form bridges at every pair closer than its rupture distance
@@ -48,7 +50,7 @@ struct Scene {
   double surface_tension = 0.073;  // N/m (capillary bridges, wet stages only)
   double contact_angle = 0.0;      // deg
   std::string table;               // capillary table (munsat-tablegen generate); loaded only by wet scenes
-  bool wet() const { for (const auto& s : stages) if (s.type == "wet") return true; return false; }
+  bool wet() const { for (const auto& s : stages) if (s.type == StageType::wet) return true; return false; }
   // [particles]
   std::int64_t count = 1000;
   double radius_min = 11.875e-6;

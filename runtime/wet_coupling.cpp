@@ -116,6 +116,17 @@ void WetCoupling::set_capillary_pressure(Engine& eng, double u_c, const std::str
   update_range(eng);
 }
 
+void WetCoupling::check_capillary_pressure(double u_c, const std::string& uc_key) {
+  if (!(u_c > 0.0) || !std::isfinite(u_c)) throw InputError(uc_key, fmt::format("{}", u_c), "> 0 (Pa)");
+  const double in_force = capillary_pressure();
+  try {
+    lookup_->set_capillary_pressure(u_c);
+  } catch (const InputError& e) {
+    rethrow_scene(e, table_, uc_key);
+  }
+  lookup_->set_capillary_pressure(in_force);
+}
+
 std::int64_t WetCoupling::form_distant(Engine& eng) {
   if (eng.list_invalid()) eng.build_list();
   auto& P = eng.pairs;

@@ -67,6 +67,9 @@ class WetCoupling {
   // New capillary pressure: the slice is rebuilt, every living bridge gets its new PairBridge,
   // those at a gap >= their new rupture distance break; none form at a distance. Neighbour range updated.
   void set_capillary_pressure(Engine& eng, double u_c, const std::string& uc_key);
+  // Checks that the table covers u_c (an InputError naming uc_key if not); the capillary pressure
+  // in force stays as it is.
+  void check_capillary_pressure(double u_c, const std::string& uc_key);
   // Forms a bridge at every pair closer than its rupture distance (YADE's createDistantMeniscii).
   std::int64_t form_distant(Engine& eng);
   // After a checkpoint restore: PairBridge of every flagged pair from the lookup.

@@ -64,12 +64,12 @@ TEST(RuntimeInput, ValidSceneParsesAndOverridesApply) {
   EXPECT_DOUBLE_EQ(sc.friction_deg, 20.0);
   EXPECT_EQ(sc.out_dir, "out_x");
   Scene d = parse_scene(default_scene_text(), "default", {});
-  EXPECT_EQ(d.stages.back().type, "strain_path");
+  EXPECT_EQ(d.stages.back().type, StageType::strain_path);
   // skip drops a stage but the others keep their file numbers (for keys in messages and the CSV);
   // a stage's own damping overrides integrator.damping
   Scene k = parse_scene(kBase, "skip", {"stage.1.skip=true", "stage.2.damping=0.7"});
   ASSERT_EQ(k.stages.size(), 2u);
-  EXPECT_EQ(k.stages[1].type, "strain_path");
+  EXPECT_EQ(k.stages[1].type, StageType::strain_path);
   EXPECT_EQ(k.stages[1].key, "stage.2");
   EXPECT_EQ(k.stages[1].file_index, 2);
   EXPECT_DOUBLE_EQ(k.stages[1].damping, 0.7);

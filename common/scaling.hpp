@@ -1,5 +1,5 @@
 #pragma once
-// YADE's dimensionless scaling for a bridge between spheres R1 <= R2 (bridge-math.md):
+// YADE's dimensionless scaling for a bridge between spheres R1 <= R2 (docs/bridge-math.md, section 1):
 // lengths / R2, r = R2/R1 >= 1, u* = u_c R2/gamma, F* = F/(2 pi gamma R2), V* = V/R2^3,
 // areas / R2^2, energies / (gamma R2^2).
 #include <algorithm>

@@ -1,5 +1,5 @@
 #pragma once
-// Capillary-table lookup for a DEM hot loop (issue 3).
+// Capillary-table lookup for a DEM hot loop.
 //
 // Three levels, each built once from the one above:
 //   TableSlice  - the table interpolated to the scene's contact angle theta and restricted to the

@@ -27,7 +27,7 @@ inline constexpr std::string_view kFormatName = "munsat-capillary-table";
 inline constexpr std::string_view kAttrFormat = "format";                  // == kFormatName
 inline constexpr std::string_view kAttrSchemaVersion = "schema_version";  // int
 inline constexpr std::string_view kAttrGeneratorVersion = "generator_version";
-inline constexpr std::string_view kAttrScaling = "scaling";              // text, bridge-math.md conventions
+inline constexpr std::string_view kAttrScaling = "scaling";              // text, the conventions of docs/bridge-math.md
 inline constexpr std::string_view kAttrMaterial = "material";            // spec's material name
 inline constexpr std::string_view kAttrSurfaceTension = "surface_tension_N_per_m";
 inline constexpr std::string_view kAttrRelTolerance = "solver_rel_tolerance";

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The paper reproduction (issue 6) in one command: install what is missing, build, then run
+# The paper reproduction in one command: install what is missing, build, then run
 # scripts/paper.py (every run of Table 1 and Figs. 2-6, resumable) and plot the results.
 #   bash scripts/paper.sh            full set: 4000 spheres per sample, 34 runs
 #   bash scripts/paper.sh --quick    1000 spheres, the 18 runs of the figures (a few minutes)

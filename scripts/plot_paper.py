@@ -4,7 +4,7 @@
 Usage: /usr/bin/python3 scripts/plot_paper.py RUN_DIR RESULTS_DIR [--no-plots]
 
 Writes RESULTS_DIR/table1.md (the paper's Table 1 beside ours, with the differences and the
-issue's tolerances), RESULTS_DIR/summary.json (every number quoted in the README) and, unless
+tolerances of the comparison), RESULTS_DIR/summary.json (every number quoted in the README) and, unless
 --no-plots, fig2_dense_R0_R1.png ... fig6_capillary_stress.png (and rate_check.png when the
 half-rate runs exist). Stress sign: compression positive (Eq. 3), so the capillary stresses of
 Eqs. 4, 5 and 10 are negative (tensile); Fig. 6 plots -p_cap, -q_cap (see runtime/wet_README.md).
@@ -24,7 +24,7 @@ PAPER = {  # Table 1 of the paper
     ("loose", "dry"): dict(p_kPa=17.3, u_c_kPa=None, S_r_pct=None, porosity=0.436, coordination=5.17),
     ("loose", "wet"): dict(p_kPa=10.0, u_c_kPa=125.0, S_r_pct=0.50, porosity=0.438, coordination=5.12),
 }
-TOL = dict(porosity=0.005, coordination=0.15, S_r_pct=0.1)  # issue 6 "Done when"
+TOL = dict(porosity=0.005, coordination=0.15, S_r_pct=0.1)  # the tolerances of the paper comparison
 PREP_STAGE = {"dry": 2, "wet": 3}  # the scene's stage (file index) that ends the sample's preparation
 PATH_STAGE, TRIAX_STAGE = 4, 5
 DENSITY, MEAN_DIAMETER = 2650.0, 25e-6  # examples/paper/*.toml (inertial number)

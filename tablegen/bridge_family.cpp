@@ -1,5 +1,5 @@
 // The family of bridges at fixed (r, theta, u*): fold, stable branch, bridge at a given gap
-// (bridge-math.md: "Family, rupture, stable branch"). Method notes in bridge_family.hpp.
+// (docs/bridge-math.md, section 5). Method notes in bridge_family.hpp.
 #include "tablegen/bridge_family.hpp"
 
 #include <algorithm>

@@ -1,5 +1,5 @@
 // The exact single-bridge solver: geometry and bookkeeping around the CVODES meridian
-// (bridge-math.md: "The meridian", "Quantities of one bridge", "The four microstructure tensors").
+// (docs/bridge-math.md, sections 2-4).
 #include "tablegen/bridge_solver.hpp"
 
 #include <fmt/format.h>
@@ -370,7 +370,7 @@ BridgeSolution BridgeSolver::finish(const Setup& st, const MeridianIntegrals& m)
   b.energy = b.area + u * b.volume - std::cos(theta) * wetted_area;
   b.neck_radius = st.neck;
 
-  // Eq. 4 tensors, [axial, transverse] (bridge-math.md).
+  // Eq. 4 tensors, [axial, transverse] (docs/bridge-math.md, section 4).
   b.mu_Vw = {b.volume, b.volume};
   auto add_cap = [&](double radius, double om, double c) {  // (pi R^3/3)[2(1-cos^3), (1-cos)^2(2+cos)]
     const double k = pi / 3.0 * radius * radius * radius;

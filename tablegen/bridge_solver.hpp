@@ -1,6 +1,6 @@
 #pragma once
 // One axisymmetric liquid bridge between two spheres from the Laplace-Young equation,
-// integrated with CVODES along the meridian (bridge-math.md). Dimensionless throughout
+// integrated with CVODES along the meridian (docs/bridge-math.md). Dimensionless throughout
 // (scaling.hpp: lengths / R2, u* = u_c R2/gamma, F* = F/(2 pi gamma R2), ...).
 //
 // Method: the tangent angle psi is the independent variable on [psi0, psi1],

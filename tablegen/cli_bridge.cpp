@@ -1,5 +1,5 @@
 // `munsat-tablegen solve` and `munsat-tablegen rupture`: one bridge as one JSON object
-// (the keys of common/bridge_properties.hpp, dimensionless as in bridge-math.md).
+// (the keys of common/bridge_properties.hpp, dimensionless as in docs/bridge-math.md).
 #include <fmt/format.h>
 
 #include <cmath>

@@ -1,6 +1,6 @@
 #pragma once
 // CVODES integration of one Laplace-Young meridian with the tangent angle psi as the
-// independent variable (bridge-math.md, "The meridian"):
+// independent variable (docs/bridge-math.md, section 2):
 //     ds/dpsi = rho / (cos psi + u* rho),  dz/dpsi = cos psi ds/dpsi,
 // valid for u* >= 0 and psi in (-90, 90) deg, where d psi/ds > 0. rho is an explicit function of psi
 // through the first integral F* = rho cos psi + u*/2 rho^2 (rho = 2F*/(cos psi + sqrt(cos^2 psi +

@@ -1,5 +1,5 @@
 #pragma once
-// Generation of a capillary table from its spec (issue 2 section 4): one BridgeFamily per
+// Generation of a capillary table from its spec (tables/README.md): one BridgeFamily per
 // (u*, theta, r) curve, OpenMP over curves with a dynamic schedule; each curve is computed
 // independently into its own slot, so the result does not depend on the thread count.
 //

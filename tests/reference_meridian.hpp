@@ -5,7 +5,7 @@
 // integral, rho = 2F* / (cos psi + sqrt(cos^2 psi + 2 u* F*)) (the positive root of
 // u*/2 rho^2 + cos psi rho - F* = 0), so every quantity is a plain integral over psi, evaluated by
 // adaptive Gauss-Kronrod (G7/K15) quadrature to ~1e-14 relative; delta2 by plain bisection; the
-// liquid-gas integrals are the n(x)n components of bridge-math.md (nn_ax, nn_tr), with mu_Saw =
+// liquid-gas integrals are the n(x)n components nn_ax, nn_tr of docs/bridge-math.md (section 3), with mu_Saw =
 // A - nn formed afterwards; the fold by golden-section search on d*(delta1), the stable bridge at
 // a gap by bisection on [delta1_rupt, delta1_hi]. Slow (tens of microseconds to milliseconds) but simple.
 #include <array>

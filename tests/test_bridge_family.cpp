@@ -24,7 +24,7 @@ double relative(double value, double reference, double scale = 0.0) {
 }
 
 TEST(BridgeFamily, YadeRuptureDistancesAtZeroSuction) {
-  // bridge-math.md: d_rupt = 0.3995, 0.3241, 0.2772, 0.1615 for r = 1, 1.5, 2, 5 (u* = 0, theta = 0),
+  // docs/bridge-math.md, section 6: d_rupt = 0.3995, 0.3241, 0.2772, 0.1615 for r = 1, 1.5, 2, 5 (u* = 0, theta = 0),
   // printed to 4 digits. The exact catenoid (ExactCatenoidRupture below) gives 0.399357 for r = 1, so
   // these published values sit ~1.5e-4 above the exact ones (YADE's finite-difference discretisation):
   // 4 digits plus that offset is what they can honestly test.
@@ -153,7 +153,7 @@ TEST(BridgeFamily, SymmetricFamilyHasEqualFillingAngles) {
 }
 
 TEST(BridgeFamily, SmallBridgeLimitAtContact) {
-  // bridge-math.md: F* = 0.948 at u* = 100, r = 1, theta = 0; F* -> 2 cos(theta)/(1 + r) as u* grows.
+  // docs/bridge-math.md, section 6: F* = 0.948 at u* = 100, r = 1, theta = 0; F* -> 2 cos(theta)/(1 + r) as u* grows.
   const BridgeFamily reference_case({1.0, 0.0, 100.0});
   EXPECT_NEAR(reference_case.stable_at_gap(0.0)->force, 0.948, 5e-4);
   for (auto [r, theta] : {std::pair{1.0, 0.0}, {1.0, 40.0}, {3.0, 0.0}, {3.0, 40.0}, {10.0, 20.0}}) {

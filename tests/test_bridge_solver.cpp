@@ -1,6 +1,6 @@
 // The single-bridge solver (tablegen/bridge_solver.hpp) against independent references:
 // tests/reference_meridian.hpp (closed-form rho(psi), adaptive Gauss-Kronrod), the exact catenoid
-// at u* = 0, the exact identity of bridge-math.md, and finite differences of the reference.
+// at u* = 0, the exact identity of docs/bridge-math.md (section 4), and finite differences of the reference.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -88,7 +88,7 @@ TEST(BridgeSolver, ConvergesUnderToleranceRefinement) {
 }
 
 TEST(BridgeSolver, ExactIdentityOfTheFourTensors) {
-  // u*(mu_Vw + mu_Ssw) + (mu_Saw + mu_Gamma) = [2 pi F* (1/r + 1 + d*), 0] (bridge-math.md, Eq. 4 = 5).
+  // u*(mu_Vw + mu_Ssw) + (mu_Saw + mu_Gamma) = [2 pi F* (1/r + 1 + d*), 0] (docs/bridge-math.md, section 4: Eq. 4 = Eq. 5).
   for (auto [r, theta, ustar] : kSpread) {
     for (double tol : {1e-10, 1e-13}) {
       const BridgeSolver solver({r, theta, ustar}, {tol});
@@ -192,7 +192,7 @@ TEST(BridgeSolver, FamilyDerivativesMatchFiniteDifferencesOfTheReference) {
 // The integrated profile satisfies the Laplace-Young equation, checked without the integrator's own
 // formulas: (z(psi), rho(psi)) at a uniform psi grid (z from CVODES, integrating to each grid point;
 // rho from the first integral), the meridian's curvature from the circle through three neighbouring
-// points, which must equal cos(psi)/rho + u* (bridge-math.md: d psi/ds = cos psi/rho + u*) up to a
+// points, which must equal cos(psi)/rho + u* (docs/bridge-math.md, section 2: d psi/ds = cos psi/rho + u*) up to a
 // discretisation error that shrinks like h^2 under refinement. A wrong dz/dpsi, a wrong rho(psi) or
 // a wrong integration fails it (and so does the same profile with z stretched by 1 %).
 TEST(BridgeSolver, IntegratedProfileSatisfiesLaplaceYoungByFiniteDifferences) {

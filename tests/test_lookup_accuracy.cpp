@@ -31,7 +31,7 @@ using namespace munsat;
 
 namespace {
 
-// Bounds of issue 3 at the default resolution.
+// The lookup accuracy bounds at the default resolution (tables/water_glass.toml).
 constexpr double kForceBound = 1e-4;
 constexpr double kVolumeBound = 1e-3;
 
@@ -133,10 +133,10 @@ TEST(LookupAccuracy, LowThetaLowSuctionLargeR) {
 // the direct solve (BridgeFamily, the table generator's solver: an independent reference for the
 // interpolation), bridge by bridge, and Eq. 4 vs Eq. 5 summed over a synthetic packing of 600 such
 // bridges with random axes (90 % at contact, the rest at gaps up to 0.99 d_rupt), as
-// WetCoupling::measure sums them. Issue 5 asks 1e-6 on the scene; the per-bridge bounds are
-// about 2-3x the measured worst (bench/results/wet_identity_check.md), all below it. Before the
-// extra r node at 1.136 and the log interpolation of the positive tensors, contact bridges here
-// were off by up to 4e-6 (mu_Ssw, r-interpolation in the end interval [1, 1.29]).
+// WetCoupling::measure sums them. The scene target is 1e-6; the per-bridge bounds are
+// about 2-3x the measured worst (bench/results/wet_identity_check.md), all below it. The table's
+// r node at 1.136 and the log interpolation of the positive tensors are what keep contact bridges
+// in the end interval of the r axis within these bounds.
 TEST(LookupAccuracy, Eq4TensorsAndIdentityAtTheWetBenchmarkBox) {
   constexpr double kPi = 3.14159265358979323846, kGamma = 0.073, kUc = 116775.0;
   constexpr double kRmin = 11.875e-6, kRmax = 13.125e-6;

@@ -1,4 +1,4 @@
-// The paper reproduction (issue 6) end to end at smoke size: scripts/paper.py --smoke runs the 16
+// The paper reproduction end to end at smoke size: scripts/paper.py --smoke runs the 16
 // strain paths and 2 triaxial tests on 300-sphere dense and loose packings, dry and wet, and
 // scripts/plot_paper.py writes Table 1, the summary and Figs. 2-6. Asserted: the run completes,
 // the Table 1 quantities lie within loose physical bounds (small samples: not the paper's values,

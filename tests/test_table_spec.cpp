@@ -1,4 +1,4 @@
-// Table spec (tables/*.toml): the default spec parses; every bad input of issue 2 section 5 is
+// Table spec (tables/*.toml): the default spec parses; every kind of bad input is
 // one InputError naming the key, the value and what is allowed.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// A random wet packing (issue 5): Eq. 4 = Eq. 5 within a bound derived from the lookup's
+// A random wet packing: Eq. 4 = Eq. 5 within a bound derived from the lookup's
 // deviation from the direct solve, S_r against a hand sum of directly solved bridge volumes, the
 // kernel's capillary stress against the measurement, the total-stress servo, a change of u_c
 // breaking exactly the bridges beyond the new rupture distance (and forming none at a distance),

@@ -1,4 +1,4 @@
-// Two spheres and one capillary bridge in the wet DEM kernel (issue 5): the force on the spheres
+// Two spheres and one capillary bridge in the wet DEM kernel: the force on the spheres
 // equals the direct solve of munsat::tablegen::BridgeFamily (2 pi gamma R2 F*) at several gaps,
 // the bridge breaks exactly at the rupture distance and does not re-form until contact, overlap
 // is evaluated at contact (the contact spring acts on top), and the bridge survives Verlet-list

@@ -77,7 +77,7 @@ def main():
                         f.write(text)
             if not os.path.exists(table) or os.path.getmtime(table) < os.path.getmtime(spec):
                 print(run([gen, "generate", "--spec", spec, "--out", table, "--threads", "2", "--quiet"]), file=sys.stderr)
-            # The default domain (issue 3): theta in [0, 60] deg (the tables extend beyond 60 so
+            # The default domain: theta in [0, 60] deg (the tables extend beyond 60 so
             # that 60 gets a centred stencil), u* in [1, 5000], r in [1, 10].
             out = run([acc, "--table", table, "--families", str(a.families), "--gaps", str(a.gaps), "--seed", str(a.seed),
                        "--theta-min", "0", "--theta-max", "60", "--ustar-min", "1", "--ustar-max", "5000",

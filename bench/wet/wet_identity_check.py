@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
-"""Eq. 4 vs Eq. 5 on the wet benchmark scene at every output step (issue 5).
+"""Eq. 4 vs Eq. 5 on the wet benchmark scene at every output step.
 
-Runs bench/wet/shear_wet.toml (the issue-4 benchmark packing, 10,000 spheres, wet at u* = 20 with
+Runs bench/wet/shear_wet.toml (the DEM benchmark packing, 10,000 spheres, wet at u* = 20 with
 bridges at every contact, sheared along R = 1) with a row every --every steps and reports, per
 row, the relative difference of the capillary stress by Eq. 4 (tabulated microstructure tensors
 rotated to each bridge's axis) and by Eq. 5 (sum of bridge forces times the bridge's length),
@@ -53,7 +53,7 @@ def main():
     worst = max(g(r, "rel_eq4_eq5") for r in rows)
     worst_c = max(g(r, "rel_eq4closed_eq5") for r in rows)
     with open(a.out, "w") as o:
-        o.write("# Eq. 4 vs Eq. 5 on the wet benchmark scene (issue 5)\n\n")
+        o.write("# Eq. 4 vs Eq. 5 on the wet benchmark scene\n\n")
         o.write(f"`python3 bench/wet/wet_identity_check.py --steps {a.steps} --every {a.every}`: "
                 f"{len(radii)} spheres, u_c = {u_c:.6g} Pa (u* = {a.ustar:g} at the mean radius), theta = 0, "
                 f"table {os.path.relpath(a.table, ROOT)}, munsat-run {os.path.relpath(a.munsat, ROOT)}, "

@@ -1,4 +1,4 @@
-# YADE side of the wet DEM benchmark (issue 5): the issue-4 packing and shear of bench/dem/yade_shear.py
+# YADE side of the wet DEM benchmark: the DEM benchmark packing and shear of bench/dem/yade_shear.py
 # (same FrictMat, linear CundallStrack, damping 0.2, Cell.velGrad for R = 1, same dt) with capillary
 # bridges from Law2_ScGeom_CapillaryPhys_Capillarity reading the files of `munsat-tablegen export-yade`.
 # Bridges form at contact (createDistantMeniscii = False) and live until YADE's interpolated rupture

@@ -70,7 +70,7 @@ def yade_run(solve, r, theta, ustar, delta1, dz):
 
 
 # ---------------------------------------------------------------------------------------------
-# Independent reference: the meridian parametrised by its tangent angle psi (bridge-math.md).
+# Independent reference: the meridian parametrised by its tangent angle psi (docs/bridge-math.md, section 2).
 # With the first integral F* = rho cos(psi) + u*/2 rho^2, rho(psi) is explicit and every quantity
 # is a one-dimensional quadrature over [psi0, psi1] of a smooth integrand (ds/dpsi =
 # 1/(cos psi / rho + u*) > 0). Written for this fixture, shares nothing with YADE's scheme.

@@ -46,42 +46,13 @@ RunOptions quiet() {
   return o;
 }
 
-// A small wet scene: compaction, bridges at every pair within rupture distance, a short shear.
-std::string wet_scene(const fs::path& dir) {
-  return R"([material]
-friction_deg = 30.0
-surface_tension = 0.073
-table = ")" + wet_test::table_path() + R"("
-[particles]
-count = 60
-[output]
-dir = ")" + dir.string() + R"("
-csv = "ts.csv"
-hdf5 = "ts.h5"
-every = 50
-vtk_every = 200
-checkpoint = "ck.bin"
-progress_interval = 0
-[[stage]]
-type = "generate"
-porosity = 0.7
-seed = 3
-[[stage]]
-type = "compact"
-p = 20.0e3
-friction_deg = 0.0
-[[stage]]
-type = "wet"
-u_c = 116800.0
-p = 20.0e3
-form_distant = true
-max_steps = 300
-[[stage]]
-type = "strain_path"
-R = 1.0
-rate = 20.0
-target = 0.002
-)";
+// The wet packing of wet_test::packing_scene with a short shear, every output kind written in dir.
+Scene wet_scene(const fs::path& dir, std::vector<std::string> overrides = {}) {
+  const std::string shear = "[[stage]]\ntype = \"strain_path\"\nR = 1.0\nrate = 20.0\ntarget = 0.002\n";
+  std::vector<std::string> ov = {"output.dir=\"" + dir.string() + "\"", "output.csv=\"ts.csv\"", "output.hdf5=\"ts.h5\"",
+                                 "output.every=50", "output.vtk_every=200", "output.checkpoint=\"ck.bin\""};
+  ov.insert(ov.end(), overrides.begin(), overrides.end());
+  return parse_scene(wet_test::packing_scene(shear, true, 300), "wet", ov);
 }
 
 std::vector<std::string> split(const std::string& line, char sep) {
@@ -123,7 +94,7 @@ std::map<std::string, double> hdf5_last_row(const fs::path& file) {
 const fs::path& wet_run_dir() {
   static const fs::path d = [] {
     const fs::path dir = fresh_dir("wet");
-    Runner r(parse_scene(wet_scene(dir), "wet", {}), quiet());
+    Runner r(wet_scene(dir), quiet());
     r.run();
     return dir;
   }();
@@ -213,19 +184,18 @@ TEST(RuntimeOutput, CheckpointRoundTripIsBitwise) {
   for (const bool wet : {false, true}) {
     const fs::path sub = d / (wet ? "wet" : "dry");
     fs::create_directories(sub);
-    const std::string text = wet ? wet_scene(sub) : wet_scene(sub);
     std::vector<std::string> ov = {"output.vtk_every=0", "output.hdf5=\"\""};
     if (!wet) ov.push_back("stage.2.skip=true");
     RunOptions o = quiet();
     o.stop_after = wet ? 0 : 700;
     if (wet) {  // a step inside the shear: the full run's length minus 40
-      Runner full(parse_scene(text, "t", ov), quiet());
+      Runner full(wet_scene(sub, ov), quiet());
       full.run();
       fs::rename(sub / "ck.bin", sub / "full.bin");
       fs::rename(sub / "ts.csv", sub / "full.csv");
       o.stop_after = full.eng.step - 40;
     }
-    Runner part(parse_scene(text, "t", ov), o);
+    Runner part(wet_scene(sub, ov), o);
     ASSERT_EQ(part.run(), 1);
     auto back = Runner::from_checkpoint((sub / "ck.bin").string(), {}, quiet());
     back->write_checkpoint((sub / "again.bin").string());
@@ -246,7 +216,7 @@ TEST(RuntimeOutput, TruncatedCheckpointIsRejected) {
   const fs::path d = fresh_dir("truncated");
   RunOptions o = quiet();
   o.stop_after = 100;
-  Runner r(parse_scene(wet_scene(d), "t", {"output.vtk_every=0", "output.hdf5=\"\"", "stage.2.skip=true"}), o);
+  Runner r(wet_scene(d, {"output.vtk_every=0", "output.hdf5=\"\"", "stage.2.skip=true"}), o);
   ASSERT_EQ(r.run(), 1);
   const std::string full = slurp(d / "ck.bin");
   for (const std::size_t cut : {full.size() - 1, full.size() - 9, full.size() / 2}) {

@@ -33,31 +33,7 @@ std::string tmpdir(const std::string& tag) {
 }
 
 std::string wet_scene(const std::string& extra_stages = "", bool distant = true, std::int64_t wet_steps = 20000) {
-  return R"([material]
-friction_deg = 30.0
-surface_tension = 0.073
-contact_angle = 0.0
-table = ")" + wet_test::table_path() + R"("
-[particles]
-count = 60
-[output]
-csv = ""
-checkpoint = ""
-progress_interval = 0
-[[stage]]
-type = "generate"
-porosity = 0.7
-seed = 3
-[[stage]]
-type = "compact"
-p = 20.0e3
-friction_deg = 0.0
-[[stage]]
-type = "wet"
-u_c = 116800.0
-p = 20.0e3
-form_distant = )" + std::string(distant ? "true" : "false") + R"(
-max_steps = )" + std::to_string(wet_steps) + "\n" + extra_stages;
+  return wet_test::packing_scene(extra_stages, distant, wet_steps);
 }
 
 RunOptions quiet() {

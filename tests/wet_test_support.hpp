@@ -3,6 +3,7 @@
 // directory, named by the file format version and the spec; never the full default table) and helpers.
 #include <unistd.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 
@@ -47,6 +48,37 @@ inline const std::string& table_path() {
     return f.string();
   }();
   return p;
+}
+
+// A random packing of 60 spheres compacted to 20 kPa, then a wet stage at u_c = kUc (bridges at
+// every contact, and at a distance with `distant`), then extra_stages; no output files.
+inline std::string packing_scene(const std::string& extra_stages = "", bool distant = true,
+                                 std::int64_t wet_steps = 20000) {
+  return R"([material]
+friction_deg = 30.0
+surface_tension = 0.073
+contact_angle = 0.0
+table = ")" + table_path() + R"("
+[particles]
+count = 60
+[output]
+csv = ""
+checkpoint = ""
+progress_interval = 0
+[[stage]]
+type = "generate"
+porosity = 0.7
+seed = 3
+[[stage]]
+type = "compact"
+p = 20.0e3
+friction_deg = 0.0
+[[stage]]
+type = "wet"
+u_c = 116800.0
+p = 20.0e3
+form_distant = )" + std::string(distant ? "true" : "false") + R"(
+max_steps = )" + std::to_string(wet_steps) + "\n" + extra_stages;
 }
 
 }  // namespace wet_test

@@ -43,7 +43,7 @@ void check_flag(int flag, const char* function, const std::string& last_message)
 }
 
 #if SUNDIALS_VERSION_MAJOR >= 7
-constexpr SUNComm kNoComm = SUN_COMM_NULL;
+const SUNComm kNoComm = SUN_COMM_NULL;  // MPI_COMM_NULL in an MPI build: not a constant expression
 #else
 constexpr std::nullptr_t kNoComm = nullptr;
 #endif

@@ -46,6 +46,13 @@ if(MUNSAT_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
+# The installable capillary library (C API) and the LAMMPS styles built on it.
+add_subdirectory(capi)
+option(MUNSAT_BUILD_LAMMPS "Build lmp_munsat and the LAMMPS styles (needs Debian's liblammps-dev)" ON)
+if(MUNSAT_BUILD_LAMMPS)
+  add_subdirectory(lammps)
+endif()
+
 if(MUNSAT_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)

@@ -1,0 +1,116 @@
+/* pair_style capillary/munsat: liquid-bridge forces from a munsat capillary table.
+ *
+ *   pair_style capillary/munsat TABLE.h5 GAMMA THETA_DEG U_C [method cubic|linear]
+ *   pair_coeff * *
+ *
+ * GAMMA surface tension (N/m), THETA_DEG contact angle, U_C the capillary pressure (Pa): a number
+ * or v_NAME, an equal-style variable evaluated at the start of every run (u_c may change
+ * between runs; bridges then at a gap beyond their new rupture distance break, none form at a
+ * distance). SI units (units si), atom_style sphere; normally under pair_style hybrid/overlay on
+ * top of a granular contact style.
+ *
+ * A bridge forms when two spheres touch (|l| < R_i + R_j), acts as the central attractive force
+ * F(D) = 2 pi gamma R2 F*(D/R2) of the table at the gap D = |l| - R_i - R_j (the force at
+ * contact while they overlap) and breaks at D >= d_rupt of the pair; it does not re-form until
+ * the pair touches again. The bridge flag is the pair's history (FixNeighHistory), so it moves
+ * with the atoms between ranks; newton on and off. Pairs stay in the size-based neighbour list
+ * beyond contact only up to the skin: init checks skin >= the scene's largest rupture distance.
+ * The scene's radius range (for the table slice) is that of the atoms at the start of a run.
+ */
+#ifdef PAIR_CLASS
+// clang-format off
+PairStyle(capillary/munsat,PairCapillaryMunsat);
+// clang-format on
+#else
+
+#ifndef LMP_PAIR_CAPILLARY_MUNSAT_H
+#define LMP_PAIR_CAPILLARY_MUNSAT_H
+
+#include <cstdint>
+#include <string>
+#include <unordered_map>
+
+#include "munsat/capillary.h"
+#include "pair.h"
+
+namespace LAMMPS_NS {
+
+class PairCapillaryMunsat : public Pair {
+ public:
+  explicit PairCapillaryMunsat(class LAMMPS *);
+  ~PairCapillaryMunsat() override;
+  void compute(int, int) override;
+  void settings(int, char **) override;
+  void coeff(int, char **) override;
+  void init_style() override;
+  double init_one(int, int) override;
+  double single(int, int, int, int, double, double, double, double &) override;
+  void transfer_history(double *, double *) override;
+  void *extract(const char *, int &) override;
+
+  // For compute capillary/munsat: every bridge of this rank's neighbour list, with the weight of
+  // its share of the pair (1, or 1/2 for a pair with a ghost partner under newton off).
+  template <class F> void for_each_bridge(F &&f);
+  const munsat_bridge *bridge_of(double radius_i, double radius_j);
+  double capillary_pressure() const { return uc_; }
+  double surface_tension() const { return gamma_; }
+  double contact_angle_deg() const { return theta_deg_; }
+  double max_rupture_distance() const { return max_rupture_; }
+  // per-pair history: one value, 1.0 while the pair holds a bridge (with the history flag)
+  static constexpr int kSizeHistory = 1;
+
+ protected:
+  void allocate();
+  void open_scene(double radius_min, double radius_max, double uc);
+  void clear_bridges();
+  void table_error(const char *what);
+
+  std::string table_path_, uc_variable_;
+  double gamma_ = 0.0, theta_deg_ = 0.0, uc_ = 0.0, uc_fixed_ = 0.0;
+  munsat_method method_ = MUNSAT_CUBIC;
+  munsat_table *table_ = nullptr;
+  double scene_rmin_ = 0.0, scene_rmax_ = 0.0, scene_uc_ = 0.0, max_rupture_ = 0.0;
+  struct RadiiHash {
+    std::size_t operator()(const std::pair<std::uint64_t, std::uint64_t> &k) const {
+      return std::hash<std::uint64_t>()(k.first * 0x9E3779B97F4A7C15ULL ^ k.second);
+    }
+  };
+  // one bridge (curve) per pair of radii, built on first use; cleared when the scene changes
+  std::unordered_map<std::pair<std::uint64_t, std::uint64_t>, munsat_bridge *, RadiiHash> bridges_;
+  class FixDummy *fix_dummy_ = nullptr;
+  class FixNeighHistory *fix_history_ = nullptr;
+};
+
+}    // namespace LAMMPS_NS
+
+#include "atom.h"
+#include "fix_neigh_history.h"
+#include "force.h"
+#include "neigh_list.h"
+
+namespace LAMMPS_NS {
+
+template <class F> void PairCapillaryMunsat::for_each_bridge(F &&f)
+{
+  double **x = atom->x;
+  double *radius = atom->radius;
+  const int nlocal = atom->nlocal;
+  const int newton = force->newton_pair;
+  int **firstflag = fix_history_->firstflag;
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    const int *jlist = list->firstneigh[i];
+    const int *flag = firstflag[i];
+    for (int jj = 0; jj < list->numneigh[i]; jj++) {
+      if (!flag[jj]) continue;
+      const int j = jlist[jj] & NEIGHMASK;
+      const double weight = (newton || j < nlocal) ? 1.0 : 0.5;
+      f(i, j, x[i], x[j], radius[i], radius[j], weight);
+    }
+  }
+}
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif

@@ -1,0 +1,187 @@
+#!/usr/bin/python3
+"""LAMMPS benchmark of pair_style capillary/munsat: the cost of a wet step over the dry step, against
+LIGGGHTS's easo/capillary/viscous on the same scene, at 1 and 2 MPI ranks, in one run.
+
+Scene: the bench/dem packing recipe (bench/dem/prepare.toml: radius 12.5 um +- 5 %, dense periodic packing
+compacted without friction to 20 kPa) at --count spheres (default 4000), prepared once by munsat-run and
+exported; sheared along R = 1 of Eq. 6 at --rate for --steps steps after --warm steps, as bench/dem and
+bench/wet do (k_n = E R_mean, E = 1e8 Pa, k_t = k_n/4, friction 30 deg, munsat-run's dt).
+  LAMMPS dry      gran/hooke/history (lmp_munsat: Debian's liblammps)
+  LAMMPS wet      hybrid/overlay gran/hooke/history + capillary/munsat, u_c = u* gamma / R_mean, u* = 20, theta 0
+  LIGGGHTS dry    bench/dem/run_bench.py's in.shear (hooke/stiffness, tangential history)
+  LIGGGHTS wet    the same + cohesion easo/capillary/viscous (bench/wet/run_wet_bench.py's input: the bridge
+                  volume of the u* = 20 bridge at contact)
+Every configuration runs --repeat times, the four codes interleaved in each round; the fastest run of each
+is kept. Wall = LAMMPS's "Loop time" of the timed run. Ratios are formed within this run.
+
+Usage: /usr/bin/python3 bench/lammps/run_lammps_bench.py [--count 4000] [--steps 1000] [--repeat 3]
+         [--ranks 1,2] [--build build] [--table out/water_glass.h5] [--work /tmp/munsat_lammps_bench]
+Results: bench/results/lammps_bench.md and lammps_bench.json.
+"""
+import argparse
+import datetime
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, os.path.join(ROOT, "bench", "dem"))
+sys.path.insert(0, os.path.join(ROOT, "bench", "wet"))
+import run_bench as dem  # noqa: E402  packing reader, LIGGGHTS input, command runner, machine state
+import run_wet_bench as wetbench  # noqa: E402  LIGGGHTS wet input
+
+GAMMA = 0.073
+YOUNG = 1e8
+MPI_ENV = dict(wetbench.MPI_ENV, OMP_NUM_THREADS="1")
+
+
+def lammps_timing(out):
+    """(wall of the last run, its steps, the Pair and Comm times of its breakdown, the last contact count)."""
+    loops = re.findall(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps", out)
+    if len(loops) < 2:
+        raise SystemExit("LAMMPS output without two 'Loop time' lines:\n" + out[-2000:])
+    tail = out[out.rfind("Loop time"):]
+    sec = {m.group(1): float(m.group(2)) for m in re.finditer(r"^(\w+)\s+\|\s+[0-9.eE+-]+\s+\|\s+([0-9.eE+-]+)", tail, re.M)}
+    block = out[:out.rfind("Loop time")]
+    rows = re.findall(r"^\s*(\d+)\s+(\d+)\s+([0-9.eE+-]+)\s+([0-9.eE+-]+)\s*$", block, re.M)
+    nc = float(rows[-1][3]) / 2 if rows else float("nan")
+    return float(loops[-1][0]), int(loops[-1][2]), sec.get("Pair"), sec.get("Comm"), nc
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--count", type=int, default=4000)
+    ap.add_argument("--steps", type=int, default=1000)
+    ap.add_argument("--warm", type=int, default=20)
+    ap.add_argument("--rate", type=float, default=20.0)
+    ap.add_argument("--ustar", type=float, default=20.0)
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--ranks", default="1,2")
+    ap.add_argument("--build", default=os.path.join(ROOT, "build"))
+    ap.add_argument("--table", default=os.path.join(ROOT, "out", "water_glass.h5"))
+    ap.add_argument("--work", default="/tmp/munsat_lammps_bench")
+    ap.add_argument("--skip", default="", help="comma list: liggghts")
+    ap.add_argument("--results", default=os.path.join(ROOT, "bench", "results"))
+    a = ap.parse_args()
+    if a.count < 100 or a.steps < 1 or a.repeat < 1:
+        raise SystemExit("invalid --count/--steps/--repeat: >= 100, >= 1, >= 1")
+    os.makedirs(a.work, exist_ok=True)
+    cpu, load0 = dem.machine_state()
+    started = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    munsat_run = os.path.join(a.build, "runtime", "munsat-run")
+    lmp = os.path.join(a.build, "lammps", "lmp_munsat")
+    tablegen = os.path.join(a.build, "tablegen", "munsat-tablegen")
+    packing = os.path.join(a.work, f"packing_{a.count}.txt")
+    if not os.path.exists(packing):
+        dem.run([munsat_run, os.path.join(ROOT, "bench", "dem", "prepare.toml"), "--set", f"particles.count={a.count}",
+                 "--export-packing", packing, "--quiet"], a.work, log=os.path.join(a.work, "prepare.log"))
+    H, rows = dem.read_packing(packing)
+    n = len(rows)
+    r_mean = sum(r[3] for r in rows) / n
+    r_min, r_max = min(r[3] for r in rows), max(r[3] for r in rows)
+    u_c = a.ustar * GAMMA / r_mean
+    rho = 2650.0
+    m_min = rho * 4.0 / 3.0 * math.pi * r_min ** 3
+    dt = 0.5 * math.sqrt(m_min / (YOUNG * r_max))  # munsat-run's automatic dt (k_n,max = E r_max; k_s = k_n/4)
+    kn = YOUNG * r_mean
+    data = os.path.join(a.work, f"packing_{a.count}.data")
+    dem.run(["/usr/bin/python3", os.path.join(ROOT, "examples", "lammps", "packing_to_data.py"), packing, data], a.work)
+    # LIGGGHTS: bench/dem's input and bench/wet's wet variant, on the same packing
+    dry_lig, _ = dem.write_liggghts(a.work, H, rows, dt, a.steps, a.warm, a.rate)
+    bridge = json.loads(subprocess.run([tablegen, "solve", "--r", "1", "--theta", "0", "--ustar", repr(a.ustar), "--gap",
+                                        "0"], stdout=subprocess.PIPE, text=True, check=True).stdout)
+    liquid = bridge["volume"] / (2 * 0.5 * 4.0 / 3.0 * math.pi * (1 - math.sqrt(0.75)))
+    wet_lig = wetbench.liggghts_wet_input(a.work, dry_lig, liquid)
+    ranks = [int(t) for t in a.ranks.split(",")]
+    skip = set(s for s in a.skip.split(",") if s)
+    # skin: bench/dem's 0.2 R_mean, or the largest rupture distance if larger (capillary/munsat requires it)
+    skin_dry = 0.2 * r_mean
+
+    def lammps_cmd(wet, skin, np_):
+        c = [lmp, "-in", os.path.join(HERE, "in.bench"), "-log", "none", "-echo", "none"]
+        for k, v in (("data", data), ("table", a.table), ("wet", int(wet)), ("uc", repr(u_c)), ("kn", repr(kn)),
+                     ("kt", repr(0.25 * kn)), ("mu", repr(math.tan(math.radians(30)))), ("dt", repr(dt)),
+                     ("rate", repr(a.rate)), ("warm", a.warm), ("steps", a.steps), ("skin", repr(skin))):
+            c += ["-var", k, str(v)]
+        return (["mpirun", "--oversubscribe", "-np", str(np_)] if np_ > 1 else []) + c
+
+    # the wet skin: find the largest rupture distance from capillary/munsat's own check (a run with a tiny skin)
+    probe = subprocess.run(lammps_cmd(True, 1e-12, 1), cwd=a.work, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                           text=True, env=dict(os.environ, **MPI_ENV))
+    m = re.search(r"use a skin >= ([0-9.eE+-]+)", probe.stdout)
+    if not m:
+        raise SystemExit("could not read the largest rupture distance from lmp_munsat:\n" + probe.stdout[-2000:])
+    d_rupt = float(m.group(1))
+    skin_wet = max(skin_dry, 1.0001 * d_rupt)
+    configs = []
+    for np_ in ranks:
+        configs += [("LAMMPS", False, np_), ("LAMMPS", True, np_)]
+        if "liggghts" not in skip:
+            configs += [("LIGGGHTS", False, np_), ("LIGGGHTS", True, np_)]
+    runs = {c: [] for c in configs}
+    loads = []
+    for k in range(a.repeat):
+        for (code, wet, np_) in configs:
+            tag = f"{code}_{'wet' if wet else 'dry'}_{np_}_{k}"
+            if code == "LAMMPS":
+                out, _ = dem.run(lammps_cmd(wet, skin_wet if wet else skin_dry, np_), a.work, env=MPI_ENV,
+                                 log=os.path.join(a.work, tag + ".out"))
+                wall, steps, pair, comm, nc = lammps_timing(out)
+            else:
+                inp = wet_lig if wet else dry_lig
+                cmd = ["liggghts", "-in", os.path.basename(inp), "-log", f"log.{tag}", "-echo", "none"]
+                if np_ > 1:
+                    cmd = ["mpirun", "--oversubscribe", "-np", str(np_)] + cmd
+                out, _ = dem.run(cmd, a.work, env=MPI_ENV, log=os.path.join(a.work, tag + ".out"))
+                wall, _, steps, nc, _ = dem.parse_liggghts(out)
+                pair = comm = None
+            runs[(code, wet, np_)].append({"wall_s": wall, "steps": steps, "pair_s": pair, "comm_s": comm,
+                                           "contacts": nc, "round": k})
+        loads.append(dem.machine_state()[1])
+    best = {c: min(r, key=lambda x: x["wall_s"]) for c, r in runs.items()}
+    cmdline = "/usr/bin/python3 bench/lammps/run_lammps_bench.py " + " ".join(sys.argv[1:])
+    res = {"started": started, "command": cmdline, "cpu": cpu, "load_before": load0, "load_after_rounds": loads,
+           "spheres": n, "u_c_Pa": u_c, "dt_s": dt, "kn_N_per_m": kn, "skin_dry_m": skin_dry, "skin_wet_m": skin_wet,
+           "largest_rupture_distance_m": d_rupt, "steps": a.steps, "repeat": a.repeat,
+           "runs": [dict(code=c[0], wet=c[1], ranks=c[2], **r) for c, rs in runs.items() for r in rs]}
+    os.makedirs(a.results, exist_ok=True)
+    with open(os.path.join(a.results, "lammps_bench.json"), "w") as f:
+        json.dump(res, f, indent=1)
+    lines = [f"# LAMMPS capillary/munsat benchmark ({started})", "",
+             f"Command: `{cmdline}` (from a clean worktree of the committed code). CPU: {cpu}; load average before: "
+             f"{load0}; after each round: {'; '.join(loads)} (a shared machine: ratios are within one run).", "",
+             f"Scene: {n} spheres (bench/dem/prepare.toml recipe), R = 1 of Eq. 6 at {a.rate:g} 1/s, {a.steps} timed steps "
+             f"after {a.warm}, dt = {dt:.4g} s, k_n = {kn:.4g} N/m; wet: u_c = {u_c:.6g} Pa (u* = {a.ustar:g} at R_mean), "
+             f"theta = 0, largest rupture distance {d_rupt:.4g} m, so the wet LAMMPS runs need skin {skin_wet:.4g} m "
+             f"(dry {skin_dry:.4g} m). Best of {a.repeat} interleaved rounds.", "",
+             "| code | model | ranks | wall (s) | us per sphere-step | Pair (s) | Comm (s) | contacts |",
+             "|---|---|---|---|---|---|---|---|"]
+    for c in configs:
+        b = best[c]
+        us = 1e6 * b["wall_s"] / (b["steps"] * n)
+        f = (lambda v: f"{v:.3f}" if v is not None else "-")
+        lines.append(f"| {c[0]} | {'wet' if c[1] else 'dry'} | {c[2]} | {b['wall_s']:.3f} | {us:.3f} | {f(b['pair_s'])} | "
+                     f"{f(b['comm_s'])} | {b['contacts']:.0f} |")
+    lines += ["", "Ratios (best walls of this run):", ""]
+    for np_ in ranks:
+        w = best[("LAMMPS", True, np_)]["wall_s"] / best[("LAMMPS", False, np_)]["wall_s"]
+        lines.append(f"* LAMMPS wet/dry at {np_} rank(s): **{w:.3f}**")
+        if "liggghts" not in skip:
+            lw = best[("LIGGGHTS", True, np_)]["wall_s"] / best[("LIGGGHTS", False, np_)]["wall_s"]
+            lines.append(f"* LIGGGHTS wet/dry at {np_} rank(s): {lw:.3f}; LAMMPS wet / LIGGGHTS wet: "
+                         f"{best[('LAMMPS', True, np_)]['wall_s'] / best[('LIGGGHTS', True, np_)]['wall_s']:.3f}")
+    if len(ranks) > 1:
+        for wet in (False, True):
+            s = best[("LAMMPS", wet, ranks[0])]["wall_s"] / best[("LAMMPS", wet, ranks[-1])]["wall_s"]
+            lines.append(f"* LAMMPS {'wet' if wet else 'dry'}: {ranks[-1]} ranks are {s:.2f}x as fast as {ranks[0]}")
+    with open(os.path.join(a.results, "lammps_bench.md"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()

@@ -7,6 +7,7 @@
 #include <exception>
 #include <new>
 #include <string>
+#include <type_traits>
 
 #include <fmt/format.h>
 
@@ -20,6 +21,7 @@ struct munsat_table {
 
 struct munsat_bridge {
   munsat::PairBridge bridge;
+  double surface_tension;  // N/m, of the scene it was made for
 };
 
 namespace {
@@ -151,7 +153,7 @@ munsat_status munsat_bridge_open(const munsat_table* table, double radius_a, dou
   return guarded([&] {
     if (!(radius_a > 0) || !(radius_b > 0) || !std::isfinite(radius_a) || !std::isfinite(radius_b))
       throw munsat::InputError("pair radii", fmt::format("({}, {})", radius_a, radius_b), "> 0 (m), finite");
-    *bridge = new munsat_bridge{table->lookup.pair(radius_a, radius_b)};
+    *bridge = new munsat_bridge{table->lookup.pair(radius_a, radius_b), table->lookup.scene().surface_tension};
   });
 }
 
@@ -202,6 +204,29 @@ munsat_status munsat_bridge_properties(const munsat_bridge* bridge, double gap, 
     s.mu_Gamma[1] = R2_2 * p.mu_Gamma.transverse;
     *state = s;
   });
+}
+
+munsat_status munsat_bridge_curve(const munsat_bridge* bridge, munsat_curve* curve) {
+  // munsat_curve_force repeats PairBridge::force_newton (PairCurve::locate_segment, Cubic) operation
+  // for operation; the segments are read as 8 doubles each
+  static_assert(sizeof(munsat::PairCurve::Segment) == 8 * sizeof(double), "Segment: F* and V* cubics, 8 doubles");
+  static_assert(std::is_standard_layout_v<munsat::PairCurve::Segment>, "Segment: plain doubles");
+  if (bridge == nullptr) return null_argument("bridge");
+  if (curve == nullptr) return null_argument("curve");
+  const munsat::PairBridge& b = bridge->bridge;
+  const munsat::PairCurve& c = b.curve();
+  const double R2 = b.larger_radius_m();
+  curve->segments = reinterpret_cast<const double*>(c.segments.data());
+  curve->rupture_gap_star = c.rupture_gap;
+  curve->inv_range = c.inv_range;
+  curve->x_max = c.x_max;
+  curve->n_seg = c.n_seg;
+  curve->last_seg = c.last_seg;
+  // the same expressions as PairBridge's constructor (bitwise the same scales)
+  curve->inv_r2 = 1.0 / R2;
+  curve->force_scale = 2.0 * 3.14159265358979323846 * bridge->surface_tension * R2;
+  curve->rupture_distance = b.rupture_gap_m();
+  return MUNSAT_OK;
 }
 
 void munsat_bridge_close(munsat_bridge* bridge) { delete bridge; }

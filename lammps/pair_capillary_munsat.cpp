@@ -56,8 +56,12 @@ PairCapillaryMunsat::~PairCapillaryMunsat()
 
 void PairCapillaryMunsat::clear_bridges()
 {
-  for (auto &b : bridges_) munsat_bridge_close(b.second);
-  bridges_.clear();
+  for (munsat_bridge *b : handles_) munsat_bridge_close(b);
+  handles_.clear();
+  curves_.clear();
+  slots_.clear();
+  ++generation_;
+  cache_tag_ = comm->me + double(comm->nprocs) * double(generation_);
 }
 
 void PairCapillaryMunsat::table_error(const char *what)
@@ -212,18 +216,20 @@ double PairCapillaryMunsat::init_one(int i, int j)
   return 2.0 * scene_rmax_ + max_rupture_;
 }
 
-const munsat_bridge *PairCapillaryMunsat::bridge_of(double ri, double rj)
+std::size_t PairCapillaryMunsat::slot_of(double ri, double rj)
 {
   const auto key = radii_key(ri, rj);
-  auto it = bridges_.find(key);
-  if (it != bridges_.end()) return it->second;
+  auto it = slots_.find(key);
+  if (it != slots_.end()) return it->second;
   munsat_bridge *b = nullptr;
-  if (munsat_bridge_open(table_, ri, rj, &b) != MUNSAT_OK) {
+  munsat_curve c;
+  if (munsat_bridge_open(table_, ri, rj, &b) != MUNSAT_OK || munsat_bridge_curve(b, &c) != MUNSAT_OK)
     error->one(FLERR, fmt::format("pair capillary/munsat: no bridge for radii {:.10g}, {:.10g} m: {}", ri, rj,
                                   munsat_last_error()));
-  }
-  bridges_.emplace(key, b);
-  return b;
+  handles_.push_back(b);
+  curves_.push_back(c);
+  slots_.emplace(key, handles_.size() - 1);
+  return handles_.size() - 1;
 }
 
 void PairCapillaryMunsat::compute(int eflag, int vflag)
@@ -235,40 +241,41 @@ void PairCapillaryMunsat::compute(int eflag, int vflag)
   const int newton_pair = force->newton_pair;
   int **firstflag = fix_history_->firstflag;
   double **firstvalue = fix_history_->firstvalue;
-  const munsat_bridge *last = nullptr;
-  double last_ri = -1.0, last_rj = -1.0, d_rupt = 0.0;
+  const double tag = cache_tag_;
 
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     const double xi = x[i][0], yi = x[i][1], zi = x[i][2], ri = radius[i];
     const int *jlist = list->firstneigh[i];
+    const int jnum = list->numneigh[i];
     int *bridge = firstflag[i];
     double *hist = firstvalue[i];
-    for (int jj = 0; jj < list->numneigh[i]; jj++) {
+    for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       const double delx = xi - x[j][0], dely = yi - x[j][1], delz = zi - x[j][2];
       const double rsq = delx * delx + dely * dely + delz * delz;
       const double rj = radius[j], radsum = ri + rj;
+      double *h = hist + kSizeHistory * jj;
       if (!bridge[jj]) {
         if (rsq >= radsum * radsum) continue;
         bridge[jj] = 1;    // touching: a bridge forms
-        hist[jj] = 1.0;
+        h[0] = 1.0;
+        h[2] = 0.0;        // no slot yet
       }
-      if (ri != last_ri || rj != last_rj) {
-        last = bridge_of(ri, rj);
-        munsat_bridge_rupture_distance(last, &d_rupt);
-        last_ri = ri;
-        last_rj = rj;
+      if (h[2] != tag) {   // the curve's slot on this rank, for this scene
+        h[1] = double(slot_of(ri, rj));
+        h[2] = tag;
       }
+      const munsat_curve &c = curves_[std::size_t(h[1])];
       const double r = std::sqrt(rsq), gap = r - radsum;
-      if (gap >= d_rupt) {    // rupture: no force, no bridge until the pair touches again
+      if (gap >= c.rupture_distance) {    // rupture: no force, no bridge until the pair touches again
         bridge[jj] = 0;
-        hist[jj] = 0.0;
+        h[0] = h[1] = h[2] = 0.0;
         continue;
       }
-      double F;
-      munsat_bridge_force(last, gap, &F);
-      const double fpair = -F / r;    // attractive: on i towards j
+      // 1/r first: the division then runs beside the curve's evaluation instead of after it
+      const double rinv = 1.0 / r;
+      const double fpair = -munsat_curve_force(&c, gap) * rinv;    // attractive: on i towards j
       f[i][0] += delx * fpair;
       f[i][1] += dely * fpair;
       f[i][2] += delz * fpair;
@@ -298,20 +305,17 @@ double PairCapillaryMunsat::single(int i, int j, int /*itype*/, int /*jtype*/, d
   }
   if (!has_bridge) return 0.0;
   const double ri = atom->radius[i], rj = atom->radius[j];
-  const munsat_bridge *b = bridge_of(ri, rj);
-  double d_rupt;
-  munsat_bridge_rupture_distance(b, &d_rupt);
+  const munsat_curve &c = curves_[slot_of(ri, rj)];
   const double r = std::sqrt(rsq), gap = r - (ri + rj);
-  if (gap >= d_rupt) return 0.0;
-  double F;
-  munsat_bridge_force(b, gap, &F);
-  fforce = -F / r;
+  if (gap >= c.rupture_distance) return 0.0;
+  fforce = -munsat_curve_force(&c, gap) / r;
   return 0.0;
 }
 
 void PairCapillaryMunsat::transfer_history(double *source, double *target)
 {
-  target[0] = source[0];    // a flag, the same for both partners (not the default's -source)
+  // the same for both partners (not the default's -source): the flag, the slot and its tag
+  for (int k = 0; k < kSizeHistory; k++) target[k] = source[k];
 }
 
 void *PairCapillaryMunsat::extract(const char *str, int &dim)

@@ -29,6 +29,7 @@ PairStyle(capillary/munsat,PairCapillaryMunsat);
 #include <cstdint>
 #include <string>
 #include <unordered_map>
+#include <vector>
 
 #include "munsat/capillary.h"
 #include "pair.h"
@@ -51,18 +52,21 @@ class PairCapillaryMunsat : public Pair {
   // For compute capillary/munsat: every bridge of this rank's neighbour list, with the weight of
   // its share of the pair (1, or 1/2 for a pair with a ghost partner under newton off).
   template <class F> void for_each_bridge(F &&f);
-  const munsat_bridge *bridge_of(double radius_i, double radius_j);
+  const munsat_bridge *bridge_of(double radius_i, double radius_j) { return handles_[slot_of(radius_i, radius_j)]; }
   double capillary_pressure() const { return uc_; }
   double surface_tension() const { return gamma_; }
   double contact_angle_deg() const { return theta_deg_; }
   double max_rupture_distance() const { return max_rupture_; }
-  // per-pair history: one value, 1.0 while the pair holds a bridge (with the history flag)
-  static constexpr int kSizeHistory = 1;
+  // per-pair history: 1.0 while the pair holds a bridge (with the history flag), then the slot of
+  // its curve in this rank's cache and the cache's tag (rank and generation: a slot is used only
+  // on the rank and with the scene it was made for; elsewhere the curve is looked up by the radii)
+  static constexpr int kSizeHistory = 3;
 
  protected:
   void allocate();
   void open_scene(double radius_min, double radius_max, double uc);
   void clear_bridges();
+  std::size_t slot_of(double radius_i, double radius_j);
   void table_error(const char *what);
 
   std::string table_path_, uc_variable_;
@@ -75,8 +79,12 @@ class PairCapillaryMunsat : public Pair {
       return std::hash<std::uint64_t>()(k.first * 0x9E3779B97F4A7C15ULL ^ k.second);
     }
   };
-  // one bridge (curve) per pair of radii, built on first use; cleared when the scene changes
-  std::unordered_map<std::pair<std::uint64_t, std::uint64_t>, munsat_bridge *, RadiiHash> bridges_;
+  // one bridge (curve) per pair of radii, built on first use, in slots; cleared when the scene changes
+  std::unordered_map<std::pair<std::uint64_t, std::uint64_t>, std::size_t, RadiiHash> slots_;
+  std::vector<munsat_bridge *> handles_;
+  std::vector<munsat_curve> curves_;
+  long generation_ = 1;
+  double cache_tag_ = -1.0;   // comm->me + nprocs * generation_ (>= 1; 0 in a history means no slot)
   class FixDummy *fix_dummy_ = nullptr;
   class FixNeighHistory *fix_history_ = nullptr;
 };

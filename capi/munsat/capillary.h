@@ -18,6 +18,8 @@
 
 #define MUNSAT_CAPILLARY_API_VERSION 1
 
+#include <math.h>
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -56,6 +58,22 @@ typedef struct munsat_bridge_state {
 typedef struct munsat_table munsat_table;
 typedef struct munsat_bridge munsat_bridge;
 
+/* A bridge's force curve, for evaluation in the caller's own hot loop by munsat_curve_force
+ * (inline below: the same operations as munsat_bridge_force, so bitwise the same value). Valid
+ * while its bridge is open. segments: per segment of the curve in s = sqrt((d_rupt - D)/(d_rupt -
+ * d_min)), 8 doubles: the cubic coefficients c0..c3 of F* and then of V* in the local t in [0, 1). */
+typedef struct munsat_curve {
+  const double* segments;
+  double rupture_gap_star;   /* d_rupt / R2 */
+  double inv_range;          /* R2 / (d_rupt - d_min) */
+  double x_max;              /* largest s^2 used */
+  double n_seg;              /* number of segments, as a double */
+  int last_seg;              /* n_seg - 1 */
+  double inv_r2;             /* 1 / R2 (1/m) */
+  double force_scale;        /* 2 pi gamma R2 (N) */
+  double rupture_distance;   /* d_rupt (m) */
+} munsat_curve;
+
 int munsat_api_version(void);   /* MUNSAT_CAPILLARY_API_VERSION of the library */
 const char* munsat_version(void);
 const char* munsat_last_error(void);
@@ -75,7 +93,20 @@ munsat_status munsat_bridge_rupture_distance(const munsat_bridge* bridge, double
 munsat_status munsat_bridge_force(const munsat_bridge* bridge, double gap, double* force);
 munsat_status munsat_bridge_force_volume(const munsat_bridge* bridge, double gap, double* force, double* volume);
 munsat_status munsat_bridge_properties(const munsat_bridge* bridge, double gap, munsat_bridge_state* state);
+munsat_status munsat_bridge_curve(const munsat_bridge* bridge, munsat_curve* curve);
 void munsat_bridge_close(munsat_bridge* bridge);
+
+/* F (N) at the gap D (m), D < d_rupt (gap conventions above); no argument checks. */
+static inline double munsat_curve_force(const munsat_curve* c, double gap) {
+  double x = (c->rupture_gap_star - gap * c->inv_r2) * c->inv_range;
+  x = x < 0.0 ? 0.0 : (x > c->x_max ? c->x_max : x);
+  const double u = sqrt(x) * c->n_seg;
+  int seg = (int)u;
+  seg = seg > c->last_seg ? c->last_seg : seg;
+  const double t = u - seg;
+  const double* k = c->segments + 8 * seg;
+  return c->force_scale * (k[0] + t * (k[1] + t * (k[2] + t * k[3])));
+}
 
 #ifdef __cplusplus
 }

@@ -25,7 +25,7 @@ mkdir -p "$out"
 table=$root/out/water_glass.h5
 [ -f "$table" ] || "$build/tablegen/munsat-tablegen" generate --spec "$root/tables/water_glass.toml" --out "$table" --quiet
 packing=$out/dense_${count}.txt
-if [ ! -f "$packing" ]; then
+if [ ! -s "$packing" ]; then
   echo "== munsat-run: dense wet packing of $count spheres (examples/paper/dense.toml, stages 0-3)"
   "$build/runtime/munsat-run" "$root/examples/paper/dense.toml" --quiet --set particles.count="$count" \
     --set "material.table=\"$table\"" --set stage.4.skip=true --set "output.dir=\"$out/prep_$count\"" \

@@ -35,7 +35,6 @@ import run_bench as dem  # noqa: E402  packing reader, LIGGGHTS input, command r
 import run_wet_bench as wetbench  # noqa: E402  LIGGGHTS wet input
 
 GAMMA = 0.073
-YOUNG = 1e8
 MPI_ENV = dict(wetbench.MPI_ENV, OMP_NUM_THREADS="1")
 
 
@@ -64,6 +63,9 @@ def main():
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--table", default=os.path.join(ROOT, "out", "water_glass.h5"))
     ap.add_argument("--work", default="/tmp/munsat_lammps_bench")
+    ap.add_argument("--young", type=float, default=1e8, help="E of k_n = E R_mean (Pa); the packing's own")
+    ap.add_argument("--packing", default="", help="a munsat-run --export-packing file to use instead of preparing one "
+                    "(e.g. examples/lammps/run.sh's dense wet packing, with --young 3.5e6)")
     ap.add_argument("--skip", default="", help="comma list: liggghts")
     ap.add_argument("--results", default=os.path.join(ROOT, "bench", "results"))
     a = ap.parse_args()
@@ -75,7 +77,7 @@ def main():
     munsat_run = os.path.join(a.build, "runtime", "munsat-run")
     lmp = os.path.join(a.build, "lammps", "lmp_munsat")
     tablegen = os.path.join(a.build, "tablegen", "munsat-tablegen")
-    packing = os.path.join(a.work, f"packing_{a.count}.txt")
+    packing = os.path.abspath(a.packing) if a.packing else os.path.join(a.work, f"packing_{a.count}.txt")
     if not os.path.exists(packing):
         dem.run([munsat_run, os.path.join(ROOT, "bench", "dem", "prepare.toml"), "--set", f"particles.count={a.count}",
                  "--export-packing", packing, "--quiet"], a.work, log=os.path.join(a.work, "prepare.log"))
@@ -86,12 +88,12 @@ def main():
     u_c = a.ustar * GAMMA / r_mean
     rho = 2650.0
     m_min = rho * 4.0 / 3.0 * math.pi * r_min ** 3
-    dt = 0.5 * math.sqrt(m_min / (YOUNG * r_max))  # munsat-run's automatic dt (k_n,max = E r_max; k_s = k_n/4)
-    kn = YOUNG * r_mean
-    data = os.path.join(a.work, f"packing_{a.count}.data")
+    dt = 0.5 * math.sqrt(m_min / (a.young * r_max))  # munsat-run's automatic dt (k_n,max = E r_max; k_s = k_n/4)
+    kn = a.young * r_mean
+    data = os.path.join(a.work, f"packing_{n}.data")
     dem.run(["/usr/bin/python3", os.path.join(ROOT, "examples", "lammps", "packing_to_data.py"), packing, data], a.work)
     # LIGGGHTS: bench/dem's input and bench/wet's wet variant, on the same packing
-    dry_lig, _ = dem.write_liggghts(a.work, H, rows, dt, a.steps, a.warm, a.rate)
+    dry_lig, _ = dem.write_liggghts(a.work, H, rows, dt, a.steps, a.warm, a.rate, young=a.young)
     bridge = json.loads(subprocess.run([tablegen, "solve", "--r", "1", "--theta", "0", "--ustar", repr(a.ustar), "--gap",
                                         "0"], stdout=subprocess.PIPE, text=True, check=True).stdout)
     liquid = bridge["volume"] / (2 * 0.5 * 4.0 / 3.0 * math.pi * (1 - math.sqrt(0.75)))
@@ -154,8 +156,8 @@ def main():
     lines = [f"# LAMMPS capillary/munsat benchmark ({started})", "",
              f"Command: `{cmdline}` (from a clean worktree of the committed code). CPU: {cpu}; load average before: "
              f"{load0}; after each round: {'; '.join(loads)} (a shared machine: ratios are within one run).", "",
-             f"Scene: {n} spheres (bench/dem/prepare.toml recipe), R = 1 of Eq. 6 at {a.rate:g} 1/s, {a.steps} timed steps "
-             f"after {a.warm}, dt = {dt:.4g} s, k_n = {kn:.4g} N/m; wet: u_c = {u_c:.6g} Pa (u* = {a.ustar:g} at R_mean), "
+             f"Scene: {n} spheres ({os.path.basename(packing)}), R = 1 of Eq. 6 at {a.rate:g} 1/s, {a.steps} timed steps "
+             f"after {a.warm}, dt = {dt:.4g} s, E = {a.young:g} Pa, k_n = {kn:.4g} N/m; wet: u_c = {u_c:.6g} Pa (u* = {a.ustar:g} at R_mean), "
              f"theta = 0, largest rupture distance {d_rupt:.4g} m, so the wet LAMMPS runs need skin {skin_wet:.4g} m "
              f"(dry {skin_dry:.4g} m). Best of {a.repeat} interleaved rounds.", "",
              "| code | model | ranks | wall (s) | us per sphere-step | Pair (s) | Comm (s) | contacts |",

@@ -42,7 +42,8 @@ def main():
     ap.add_argument("--count", type=int, default=500)
     ap.add_argument("--steps", type=int, default=2000)
     ap.add_argument("--every", type=int, default=100)
-    ap.add_argument("--rate", type=float, default=20.0)
+    ap.add_argument("--rates", default="20,1e-6", help="strain rates (1/s) of the runs; a tiny one isolates what the "
+                    "affine move's order contributes")
     ap.add_argument("--ustar", type=float, default=20.0)
     ap.add_argument("--dt", type=float, default=4e-8)
     ap.add_argument("--ranks", type=int, default=1)
@@ -83,105 +84,111 @@ unbalanced_tol = 0.01
 stress_tol = 0.01
 """)
         dem.run([os.path.join(a.build, "runtime", "munsat-run"), prep, "--quiet", "--export-packing", packing], a.work)
-    # ||eps|| rate of R = 1: rate sqrt(1 + 2 (1/2)^2)
-    target = a.rate * math.sqrt(1.5) * a.dt * (a.steps - 0.5)
-    scene = os.path.join(a.work, "compare.toml")
-    with open(scene, "w") as f:
-        f.write(f"""[material]
-density = 2650.0
-young = {YOUNG}
-stiffness_ratio = 0.0
-friction_deg = 30.0
-surface_tension = {GAMMA}
-contact_angle = 0.0
-table = "{a.table}"
-[particles]
-file = "{packing}"
-radius_min = {R}
-radius_max = {R}
-allow_overlap = true
-[integrator]
-damping = 0.0
-dt = {a.dt!r}
-[output]
-every = {a.every}
-csv = "munsat.csv"
-checkpoint = ""
-[[stage]]
-type = "wet"
-u_c = {u_c!r}
-max_steps = 0
-[[stage]]
-type = "strain_path"
-R = 1.0
-rate = {a.rate!r}
-target = {target!r}
-""")
-    dem.run([os.path.join(a.build, "runtime", "munsat-run"), scene, "--quiet", "--threads", "1"], a.work,
-            log=os.path.join(a.work, "munsat.log"))
-    data = os.path.join(a.work, f"packing_{a.count}.data")
-    dem.run(["/usr/bin/python3", os.path.join(ROOT, "examples", "lammps", "packing_to_data.py"), packing, data], a.work)
-    kn = 2.0 * YOUNG * R * R / (R + R)
-    lin = os.path.join(a.work, "in.compare")
-    with open(lin, "w") as f:
-        f.write(f"""units si
-atom_style sphere
-atom_modify map array
-boundary p p p
-newton on
-comm_modify vel yes
-read_data {data}
-pair_style hybrid/overlay gran/hooke/history {kn!r} 0.0 0.0 0.0 0.0 0 capillary/munsat {a.table} {GAMMA} 0.0 {u_c!r}
-pair_coeff * * gran/hooke/history
-pair_coeff * * capillary/munsat
-neighbor {0.2 * R!r} bin
-neigh_modify delay 0 every 1 check yes
-fix integ all nve/sphere
-fix strain all deform 1 x trate {-a.rate!r} y trate {a.rate / 2!r} z trate {a.rate / 2!r} remap x
-timestep {a.dt!r}
-compute cont all pressure NULL pair/hybrid gran/hooke/history
-compute cap all capillary/munsat
-fix out all print {a.every} "$(step) $(c_cont[1]:%.17g) $(c_cont[2]:%.17g) $(c_cont[3]:%.17g) $(c_cap[5]:%.17g) $(c_cap[6]:%.17g) $(c_cap[7]:%.17g) $(c_cap[17]:%.17g) $(c_cap[18]:%.17g) $(c_cap[19]:%.17g) $(c_cap[1]:%.17g)" file lammps.txt screen no
-thermo {a.every}
-# leapfrog's first half-step velocity: v(dt/2) = v(-dt/2) + dt F(0)/m from rest; velocity Verlet's
-# v(dt/2) = v(0) + dt/2 F(0)/m, so v(0) = dt/2 F(0)/m starts both codes on the same trajectory
-run 0 post no
-variable hvx atom {a.dt / 2!r}*fx/mass
-variable hvy atom {a.dt / 2!r}*fy/mass
-variable hvz atom {a.dt / 2!r}*fz/mass
-velocity all set v_hvx v_hvy v_hvz
-run {a.steps}
-""")
-    cmd = [os.path.join(a.build, "lammps", "lmp_munsat"), "-in", lin, "-log", "none", "-echo", "none", "-screen", "none"]
-    if a.ranks > 1:
-        cmd = ["mpirun", "--oversubscribe", "-np", str(a.ranks)] + cmd
-    dem.run(cmd, a.work, env=MPI_ENV)
-    mr = {int(r["step"]): r for r in csv.DictReader(open(os.path.join(a.work, "munsat.csv")))}
+    def compare(rate):
+        # ||eps|| rate of R = 1: rate sqrt(1 + 2 (1/2)^2)
+        target = rate * math.sqrt(1.5) * a.dt * (a.steps - 0.5)
+        scene = os.path.join(a.work, f"compare_{rate:g}.toml")
+        with open(scene, "w") as f:
+            f.write(f"""[material]
+    density = 2650.0
+    young = {YOUNG}
+    stiffness_ratio = 0.0
+    friction_deg = 30.0
+    surface_tension = {GAMMA}
+    contact_angle = 0.0
+    table = "{a.table}"
+    [particles]
+    file = "{packing}"
+    radius_min = {R}
+    radius_max = {R}
+    allow_overlap = true
+    [integrator]
+    damping = 0.0
+    dt = {a.dt!r}
+    [output]
+    every = {a.every}
+    csv = "munsat_{rate:g}.csv"
+    checkpoint = ""
+    [[stage]]
+    type = "wet"
+    u_c = {u_c!r}
+    max_steps = 0
+    [[stage]]
+    type = "strain_path"
+    R = 1.0
+    rate = {rate!r}
+    target = {target!r}
+    """)
+        dem.run([os.path.join(a.build, "runtime", "munsat-run"), scene, "--quiet", "--threads", "1"], a.work,
+                log=os.path.join(a.work, f"munsat_{rate:g}.log"))
+        data = os.path.join(a.work, f"packing_{a.count}.data")
+        dem.run(["/usr/bin/python3", os.path.join(ROOT, "examples", "lammps", "packing_to_data.py"), packing, data], a.work)
+        kn = 2.0 * YOUNG * R * R / (R + R)
+        lin = os.path.join(a.work, f"in.compare_{rate:g}")
+        with open(lin, "w") as f:
+            f.write(f"""units si
+    atom_style sphere
+    atom_modify map array
+    boundary p p p
+    newton on
+    comm_modify vel yes
+    read_data {data}
+    pair_style hybrid/overlay gran/hooke/history {kn!r} 0.0 0.0 0.0 0.0 0 capillary/munsat {a.table} {GAMMA} 0.0 {u_c!r}
+    pair_coeff * * gran/hooke/history
+    pair_coeff * * capillary/munsat
+    neighbor {0.2 * R!r} bin
+    neigh_modify delay 0 every 1 check yes
+    fix integ all nve/sphere
+    fix strain all deform 1 x trate {-rate!r} y trate {rate / 2!r} z trate {rate / 2!r} remap x
+    timestep {a.dt!r}
+    compute cont all pressure NULL pair/hybrid gran/hooke/history
+    compute cap all capillary/munsat
+    fix out all print {a.every} "$(step) $(c_cont[1]:%.17g) $(c_cont[2]:%.17g) $(c_cont[3]:%.17g) $(c_cap[5]:%.17g) $(c_cap[6]:%.17g) $(c_cap[7]:%.17g) $(c_cap[17]:%.17g) $(c_cap[18]:%.17g) $(c_cap[19]:%.17g) $(c_cap[1]:%.17g)" file lammps_{rate:g}.txt screen no
+    thermo {a.every}
+    # leapfrog's first half-step velocity: v(dt/2) = v(-dt/2) + dt F(0)/m from rest; velocity Verlet's
+    # v(dt/2) = v(0) + dt/2 F(0)/m, so v(0) = dt/2 F(0)/m starts both codes on the same trajectory
+    run 0 post no
+    variable hvx atom {a.dt / 2!r}*fx/mass
+    variable hvy atom {a.dt / 2!r}*fy/mass
+    variable hvz atom {a.dt / 2!r}*fz/mass
+    velocity all set v_hvx v_hvy v_hvz
+    run {a.steps}
+    """)
+        cmd = [os.path.join(a.build, "lammps", "lmp_munsat"), "-in", lin, "-log", "none", "-echo", "none", "-screen", "none"]
+        if a.ranks > 1:
+            cmd = ["mpirun", "--oversubscribe", "-np", str(a.ranks)] + cmd
+        dem.run(cmd, a.work, env=MPI_ENV)
+        mr = {int(r["step"]): r for r in csv.DictReader(open(os.path.join(a.work, f"munsat_{rate:g}.csv")))}
+        rows = []
+        for line in open(os.path.join(a.work, f"lammps_{rate:g}.txt")):
+            if line.startswith("#"):
+                continue
+            v = [float(x) for x in line.split()]
+            step = int(v[0])
+            if step not in mr or any(r["step"] == step for r in rows):
+                continue
+            m = mr[step]
+            lam = {"cont": v[1:4], "cap": v[4:7], "eq4": v[7:10], "n": v[10]}
+            mun = {"cont": [float(m[f"s{k}{k}_Pa"]) for k in (1, 2, 3)], "cap": [float(m[f"cap{k}{k}_Pa"]) for k in (1, 2, 3)],
+                   "eq4": [float(m[f"cap_eq4{k}{k}_Pa"]) for k in (1, 2, 3)], "n": float(m["n_bridges"])}
+
+            def pq(s):
+                return (s[0] + s[1] + s[2]) / 3.0, s[0] - 0.5 * (s[1] + s[2])
+
+            row = {"rate": rate, "step": step, "bridges_munsat": mun["n"], "bridges_lammps": lam["n"]}
+            for key in ("cont", "cap", "eq4"):
+                pm, qm = pq(mun[key])
+                pl, ql = pq(lam[key])
+                row[f"p_{key}_munsat"], row[f"p_{key}_lammps"] = pm, pl
+                row[f"q_{key}_munsat"], row[f"q_{key}_lammps"] = qm, ql
+                row[f"rel_{key}"] = max(abs(lam[key][k] - mun[key][k]) for k in range(3)) / abs(pm)
+            rows.append(row)
+        os.makedirs(a.results, exist_ok=True)
+        return rows
+
     rows = []
-    for line in open(os.path.join(a.work, "lammps.txt")):
-        if line.startswith("#"):
-            continue
-        v = [float(x) for x in line.split()]
-        step = int(v[0])
-        if step not in mr:
-            continue
-        m = mr[step]
-        lam = {"cont": v[1:4], "cap": v[4:7], "eq4": v[7:10], "n": v[10]}
-        mun = {"cont": [float(m[f"s{k}{k}_Pa"]) for k in (1, 2, 3)], "cap": [float(m[f"cap{k}{k}_Pa"]) for k in (1, 2, 3)],
-               "eq4": [float(m[f"cap_eq4{k}{k}_Pa"]) for k in (1, 2, 3)], "n": float(m["n_bridges"])}
-
-        def pq(s):
-            return (s[0] + s[1] + s[2]) / 3.0, s[0] - 0.5 * (s[1] + s[2])
-
-        row = {"step": step, "bridges_munsat": mun["n"], "bridges_lammps": lam["n"]}
-        for key in ("cont", "cap", "eq4"):
-            pm, qm = pq(mun[key])
-            pl, ql = pq(lam[key])
-            row[f"p_{key}_munsat"], row[f"p_{key}_lammps"] = pm, pl
-            row[f"q_{key}_munsat"], row[f"q_{key}_lammps"] = qm, ql
-            row[f"rel_{key}"] = max(abs(lam[key][k] - mun[key][k]) for k in range(3)) / abs(pm)
-        rows.append(row)
-    os.makedirs(a.results, exist_ok=True)
+    for rate in [float(x) for x in a.rates.split(",")]:
+        rows += compare(rate)
     out_csv = os.path.join(a.results, "lammps_vs_munsat_run.csv")
     with open(out_csv, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
@@ -191,13 +198,13 @@ run {a.steps}
     lines = [f"# munsat-run vs LAMMPS (capillary/munsat) on the same wet packing ({started})", "",
              f"Command: `{cmdline}`. {a.count} spheres of R = {R:g} m (monodisperse), E = {YOUNG:g} Pa (k_n = {kn:g} N/m), "
              f"k_s = 0, no damping, u_c = {u_c:.6g} Pa (u* = {a.ustar:g}), theta = 0, table {os.path.relpath(a.table, ROOT)}, "
-             f"R = 1 at {a.rate:g} 1/s, dt = {a.dt:g} s, {a.steps} steps, LAMMPS on {a.ranks} rank(s). "
+             f"R = 1 at the rates below, dt = {a.dt:g} s, {a.steps} steps, LAMMPS on {a.ranks} rank(s). "
              "munsat-run's CSV holds 12 significant digits. Relative difference = the largest difference of the "
              "diagonal stress components over |p| of munsat-run.", "",
-             "| step | bridges munsat-run / LAMMPS | p_cont munsat-run (Pa) | rel. diff. contact | p_cap Eq. 5 (Pa) | "
-             "rel. diff. Eq. 5 | rel. diff. Eq. 4 |", "|---|---|---|---|---|---|---|"]
+             "| rate (1/s) | step | bridges munsat-run / LAMMPS | p_cont munsat-run (Pa) | rel. diff. contact | p_cap Eq. 5 (Pa) | "
+             "rel. diff. Eq. 5 | rel. diff. Eq. 4 |", "|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| {r['step']} | {r['bridges_munsat']:.0f} / {r['bridges_lammps']:.0f} | {r['p_cont_munsat']:.6g} | "
+        lines.append(f"| {r['rate']:g} | {r['step']} | {r['bridges_munsat']:.0f} / {r['bridges_lammps']:.0f} | {r['p_cont_munsat']:.6g} | "
                      f"{r['rel_cont']:.2e} | {r['p_cap_munsat']:.6g} | {r['rel_cap']:.2e} | {r['rel_eq4']:.2e} |")
     with open(os.path.join(a.results, "lammps_vs_munsat_run.md"), "w") as f:
         f.write("\n".join(lines) + "\n")

@@ -68,7 +68,12 @@ def main():
                     "(e.g. examples/lammps/run.sh's dense wet packing, with --young 3.5e6)")
     ap.add_argument("--skip", default="", help="comma list: liggghts")
     ap.add_argument("--results", default=os.path.join(ROOT, "bench", "results"))
+    ap.add_argument("--report-only", action="store_true", help="rewrite lammps_bench.md from lammps_bench.json")
     a = ap.parse_args()
+    if a.report_only:
+        with open(os.path.join(a.results, "lammps_bench.json")) as f:
+            report(json.load(f), a.results)
+        return
     if a.count < 100 or a.steps < 1 or a.repeat < 1:
         raise SystemExit("invalid --count/--steps/--repeat: >= 100, >= 1, >= 1")
     os.makedirs(a.work, exist_ok=True)
@@ -144,35 +149,53 @@ def main():
             runs[(code, wet, np_)].append({"wall_s": wall, "steps": steps, "pair_s": pair, "comm_s": comm,
                                            "contacts": nc, "round": k})
         loads.append(dem.machine_state()[1])
-    best = {c: min(r, key=lambda x: x["wall_s"]) for c, r in runs.items()}
     cmdline = "/usr/bin/python3 bench/lammps/run_lammps_bench.py " + " ".join(sys.argv[1:])
     res = {"started": started, "command": cmdline, "cpu": cpu, "load_before": load0, "load_after_rounds": loads,
-           "spheres": n, "u_c_Pa": u_c, "dt_s": dt, "kn_N_per_m": kn, "skin_dry_m": skin_dry, "skin_wet_m": skin_wet,
-           "largest_rupture_distance_m": d_rupt, "steps": a.steps, "repeat": a.repeat,
+           "spheres": n, "u_c_Pa": u_c, "dt_s": dt, "young_Pa": a.young, "kn_N_per_m": kn, "skin_dry_m": skin_dry,
+           "skin_wet_m": skin_wet, "largest_rupture_distance_m": d_rupt, "steps": a.steps, "warm": a.warm,
+           "rate": a.rate, "ustar": a.ustar, "repeat": a.repeat, "ranks": ranks, "packing": os.path.basename(packing),
            "runs": [dict(code=c[0], wet=c[1], ranks=c[2], **r) for c, rs in runs.items() for r in rs]}
     os.makedirs(a.results, exist_ok=True)
     with open(os.path.join(a.results, "lammps_bench.json"), "w") as f:
         json.dump(res, f, indent=1)
-    lines = [f"# LAMMPS capillary/munsat benchmark ({started})", "",
-             f"Command: `{cmdline}` (from a clean worktree of the committed code). CPU: {cpu}; load average before: "
-             f"{load0}; after each round: {'; '.join(loads)} (a shared machine: ratios are within one run).", "",
-             f"Scene: {n} spheres ({os.path.basename(packing)}), R = 1 of Eq. 6 at {a.rate:g} 1/s, {a.steps} timed steps "
-             f"after {a.warm}, dt = {dt:.4g} s, E = {a.young:g} Pa, k_n = {kn:.4g} N/m; wet: u_c = {u_c:.6g} Pa (u* = {a.ustar:g} at R_mean), "
-             f"theta = 0, largest rupture distance {d_rupt:.4g} m, so the wet LAMMPS runs need skin {skin_wet:.4g} m "
-             f"(dry {skin_dry:.4g} m). Best of {a.repeat} interleaved rounds.", "",
+    report(res, a.results)
+
+
+def report(res, results_dir):
+    """bench/results/lammps_bench.md from the run's JSON (also --report-only)."""
+    ranks = res["ranks"]
+    configs = []
+    for r in res["runs"]:
+        c = (r["code"], r["wet"], r["ranks"])
+        if c not in configs:
+            configs.append(c)
+    best = {c: min((r for r in res["runs"] if (r["code"], r["wet"], r["ranks"]) == c), key=lambda x: x["wall_s"])
+            for c in configs}
+    n = res["spheres"]
+    loads = "; ".join(str(x) for x in res["load_after_rounds"])
+    lines = [f"# LAMMPS capillary/munsat benchmark ({res['started']})", "",
+             f"Command: `{res['command']}` (from a clean worktree of the committed code). CPU: {res['cpu']}; load "
+             f"average before: {res['load_before']}; after each round: {loads} (a shared machine: ratios are within "
+             "one run).", "",
+             f"Scene: {n} spheres ({res['packing']}), R = 1 of Eq. 6 at {res['rate']:g} 1/s, {res['steps']} timed steps "
+             f"after {res['warm']}, dt = {res['dt_s']:.4g} s, E = {res['young_Pa']:g} Pa, k_n = {res['kn_N_per_m']:.4g} "
+             f"N/m; wet: u_c = {res['u_c_Pa']:.6g} Pa (u* = {res['ustar']:g} at R_mean), theta = 0, largest rupture "
+             f"distance {res['largest_rupture_distance_m']:.4g} m, so the wet LAMMPS runs need skin "
+             f"{res['skin_wet_m']:.4g} m (dry {res['skin_dry_m']:.4g} m). Best of {res['repeat']} interleaved rounds.", "",
              "| code | model | ranks | wall (s) | us per sphere-step | Pair (s) | Comm (s) | contacts |",
              "|---|---|---|---|---|---|---|---|"]
+    f = (lambda v: f"{v:.3f}" if v is not None else "-")
     for c in configs:
         b = best[c]
         us = 1e6 * b["wall_s"] / (b["steps"] * n)
-        f = (lambda v: f"{v:.3f}" if v is not None else "-")
         lines.append(f"| {c[0]} | {'wet' if c[1] else 'dry'} | {c[2]} | {b['wall_s']:.3f} | {us:.3f} | {f(b['pair_s'])} | "
                      f"{f(b['comm_s'])} | {b['contacts']:.0f} |")
     lines += ["", "Ratios (best walls of this run):", ""]
+    codes = set(c[0] for c in configs)
     for np_ in ranks:
         w = best[("LAMMPS", True, np_)]["wall_s"] / best[("LAMMPS", False, np_)]["wall_s"]
         lines.append(f"* LAMMPS wet/dry at {np_} rank(s): **{w:.3f}**")
-        if "liggghts" not in skip:
+        if "LIGGGHTS" in codes:
             lw = best[("LIGGGHTS", True, np_)]["wall_s"] / best[("LIGGGHTS", False, np_)]["wall_s"]
             lines.append(f"* LIGGGHTS wet/dry at {np_} rank(s): {lw:.3f}; LAMMPS wet / LIGGGHTS wet: "
                          f"{best[('LAMMPS', True, np_)]['wall_s'] / best[('LIGGGHTS', True, np_)]['wall_s']:.3f}")
@@ -180,10 +203,9 @@ def main():
         for wet in (False, True):
             s = best[("LAMMPS", wet, ranks[0])]["wall_s"] / best[("LAMMPS", wet, ranks[-1])]["wall_s"]
             lines.append(f"* LAMMPS {'wet' if wet else 'dry'}: {ranks[-1]} ranks are {s:.2f}x as fast as {ranks[0]}")
-    with open(os.path.join(a.results, "lammps_bench.md"), "w") as f:
-        f.write("\n".join(lines) + "\n")
+    with open(os.path.join(results_dir, "lammps_bench.md"), "w") as out:
+        out.write("\n".join(lines) + "\n")
     print("\n".join(lines))
-
 
 if __name__ == "__main__":
     main()

@@ -84,6 +84,8 @@ unbalanced_tol = 0.01
 stress_tol = 0.01
 """)
         dem.run([os.path.join(a.build, "runtime", "munsat-run"), prep, "--quiet", "--export-packing", packing], a.work)
+    kn = 2.0 * YOUNG * R * R / (R + R)  # munsat-run's k_n of a monodisperse pair
+
     def compare(rate):
         # ||eps|| rate of R = 1: rate sqrt(1 + 2 (1/2)^2)
         target = rate * math.sqrt(1.5) * a.dt * (a.steps - 0.5)
@@ -123,7 +125,6 @@ stress_tol = 0.01
                 log=os.path.join(a.work, f"munsat_{rate:g}.log"))
         data = os.path.join(a.work, f"packing_{a.count}.data")
         dem.run(["/usr/bin/python3", os.path.join(ROOT, "examples", "lammps", "packing_to_data.py"), packing, data], a.work)
-        kn = 2.0 * YOUNG * R * R / (R + R)
         lin = os.path.join(a.work, f"in.compare_{rate:g}")
         with open(lin, "w") as f:
             f.write(f"""units si

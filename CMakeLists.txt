@@ -14,6 +14,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(MUNSAT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MUNSAT_BUILD_BENCH "Build the Google Benchmark programs in bench/" ON)
 option(MUNSAT_NATIVE "Compile for the build machine's CPU (-march=native)" OFF)
+option(MUNSAT_BUILD_PYTHON "Build the Python module munsat (python/, pybind11)" ON)
 
 # Every dependency is a Debian package installed by scripts/setup.sh; nothing is fetched.
 find_package(SUNDIALS 6 REQUIRED COMPONENTS cvodes)
@@ -30,6 +31,12 @@ add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-con
 if(MUNSAT_NATIVE)
   add_compile_options(-march=native)
 endif()
+if(MUNSAT_BUILD_PYTHON)
+  # The libraries also go into the Python extension (a shared object): position-independent
+  # code, without ELF symbol interposition so that calls inside them are still inlined.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
+endif()
 
 # Sources include each other as "common/...", "tablegen/...", "runtime/...".
 set(MUNSAT_SOURCE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
@@ -42,6 +49,11 @@ endif()
 
 if(MUNSAT_BUILD_TESTS)
   enable_testing()
+endif()
+if(MUNSAT_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+if(MUNSAT_BUILD_TESTS)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()

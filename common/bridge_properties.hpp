@@ -38,8 +38,35 @@ inline void from_json(const nlohmann::json& j, AxialTensor& t) {
   t.transverse = j.at(1).get<double>();
 }
 
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(BridgeProperties, r, theta_deg, ustar, gap, delta1_deg, delta2_deg, volume,
-                                   force, energy, area, neck_radius, rupture_gap, mu_Vw, mu_Ssw, mu_Saw, mu_Gamma,
-                                   identity_residual)
+// Every field with its JSON key, in declaration order: f(key, double) or f(key, AxialTensor).
+// The one list of keys: the JSON below and the Python module's dicts are both made from it.
+template <class Properties, class F>
+void for_each_field(Properties& p, F&& f) {
+  f("r", p.r);
+  f("theta_deg", p.theta_deg);
+  f("ustar", p.ustar);
+  f("gap", p.gap);
+  f("delta1_deg", p.delta1_deg);
+  f("delta2_deg", p.delta2_deg);
+  f("volume", p.volume);
+  f("force", p.force);
+  f("energy", p.energy);
+  f("area", p.area);
+  f("neck_radius", p.neck_radius);
+  f("rupture_gap", p.rupture_gap);
+  f("mu_Vw", p.mu_Vw);
+  f("mu_Ssw", p.mu_Ssw);
+  f("mu_Saw", p.mu_Saw);
+  f("mu_Gamma", p.mu_Gamma);
+  f("identity_residual", p.identity_residual);
+}
+
+inline void to_json(nlohmann::json& j, const BridgeProperties& p) {
+  j = nlohmann::json::object();
+  for_each_field(p, [&j](const char* key, const auto& value) { j[key] = value; });
+}
+inline void from_json(const nlohmann::json& j, BridgeProperties& p) {
+  for_each_field(p, [&j](const char* key, auto& value) { j.at(key).get_to(value); });
+}
 
 }  // namespace munsat

@@ -23,7 +23,13 @@ class InputError : public std::runtime_error {
 class FileFormatError : public std::runtime_error {
  public:
   FileFormatError(const std::string& file, const std::string& where, const std::string& problem)
-      : std::runtime_error(file + ": " + where + ": " + problem) {}
+      : std::runtime_error(file + ": " + where + ": " + problem), file_(file), where_(where), problem_(problem) {}
+  const std::string& file() const { return file_; }
+  const std::string& where() const { return where_; }
+  const std::string& problem() const { return problem_; }
+
+ private:
+  std::string file_, where_, problem_;
 };
 
 }  // namespace munsat

@@ -9,7 +9,7 @@ packages=(
   libsundials-dev libhdf5-dev libeigen3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev libtomlplusplus-dev libfmt-dev nlohmann-json3-dev zlib1g-dev
-  python3 python3-numpy python3-matplotlib python3-h5py
+  python3 python3-dev python3-numpy python3-matplotlib python3-h5py python3-pytest pybind11-dev
   lammps liblammps-dev openmpi-bin libopenmpi-dev xz-utils
 )
 missing=()

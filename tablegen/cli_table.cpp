@@ -13,6 +13,7 @@
 #include "common/table_reader.hpp"
 #include "tablegen/bridge_family.hpp"
 #include "tablegen/cli.hpp"
+#include "tablegen/requests.hpp"
 #include "tablegen/table_generator.hpp"
 #include "tablegen/table_spec.hpp"
 #include "tablegen/table_writer.hpp"
@@ -33,18 +34,16 @@ struct QueryArgs {
 };
 
 void run_generate(const GenerateArgs& a) {
-  const TableSpec spec = load_table_spec(a.spec);
-  if (a.threads < 0) throw InputError("--threads", std::to_string(a.threads), ">= 0 (0: all cores)");
-  check_output_writable(a.out);
   GenerateOptions opt;
   opt.threads = a.threads;
   opt.progress = !a.quiet;
-  GenerateSummary sum;
-  const TableData t = generate_table(spec, opt, sum);
-  write_table(t, a.out);
+  const GeneratedTable g = generate_table_file(a.spec, a.out, opt);
+  const TableSpec& spec = g.spec;
+  const GenerateSummary& sum = g.summary;
   std::printf("munsat-tablegen generate: %s -> %s\n", a.spec.c_str(), a.out.c_str());
   std::printf("  material %s, gamma %.6g N/m; grid u* %zu x theta %zu x r %zu x gap %zu (%zu curves)\n",
-              spec.material.c_str(), spec.surface_tension, t.n_u(), t.n_t(), t.n_r(), t.n_gap(), t.n_curves());
+              spec.material.c_str(), spec.surface_tension, spec.ustar.size(), spec.theta_deg.size(), spec.r.size(),
+              std::size_t(spec.n_gap), sum.curves);
   std::printf("  bridges %zu (invalid points %zu), solves %zu, %.2f s on %d threads\n", sum.bridges,
               sum.invalid_points, sum.solves, sum.seconds, sum.threads);
   std::printf("  worst identity residual %.3e; curves ending above contact %zu; curves with problems %zu\n",
@@ -80,13 +79,7 @@ void run_query(const QueryArgs& a) {
   const interp::Method m = interp::parse_method(a.method);
   if (!std::isfinite(a.gap)) throw InputError("--gap", fmt::format("{}", a.gap), "a finite number (gap / R2)");
   TableFile file(a.table);
-  SliceRequest req;
-  req.theta_deg = a.theta;
-  req.ustar_min = req.ustar_max = a.ustar;
-  req.r_min = req.r_max = a.r;
-  req.method = m;
-  const auto slice = TableSlice::load(file, req);
-  const auto curve = slice->curve(a.r, a.ustar);
+  const auto curve = query_curve(file, a.r, a.theta, a.ustar, m);
   nlohmann::json out;
   out["method"] = interp::method_name(m);
   out["table"] = a.table;

@@ -1,0 +1,110 @@
+// Flat inputs, thread counts and the column arrays of bridge properties (bindings.hpp).
+#include <omp.h>
+
+#include <cmath>
+#include <type_traits>
+
+#include "common/input_error.hpp"
+#include "python/src/bindings.hpp"
+
+namespace munsat::python {
+
+namespace {
+template <class T>
+constexpr bool is_tensor = std::is_same_v<std::decay_t<T>, AxialTensor>;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+}  // namespace
+
+std::size_t element_count(const std::vector<const FlatInput*>& inputs) {
+  std::size_t n = 1;
+  for (const FlatInput* in : inputs) {
+    if (in->size() == 0) return 0;
+    if (in->size() != 1) n = in->size();
+  }
+  for (const FlatInput* in : inputs)
+    if (in->size() != 1 && in->size() != n)
+      throw std::invalid_argument("inputs of different lengths (broadcast them first)");
+  return n;
+}
+
+int thread_count(int threads) {
+  if (threads < 0) throw InputError("threads", std::to_string(threads), "allowed threads >= 1, or None (all cores)");
+  return threads > 0 ? threads : omp_get_max_threads();
+}
+
+PropertyColumns::PropertyColumns(std::size_t n, const std::vector<std::string>& keys) {
+  BridgeProperties probe;
+  std::vector<std::string> known;
+  for_each_field(probe, [&](const char* key, const auto& value) {
+    known.emplace_back(key);
+    bool wanted = keys.empty();
+    for (const auto& k : keys) wanted = wanted || k == key;
+    if (!wanted) return;
+    const int width = is_tensor<decltype(value)> ? 2 : 1;
+    const auto rows = static_cast<py::ssize_t>(n);
+    py::array_t<double> a = width == 1 ? py::array_t<double>(rows) : py::array_t<double>({rows, py::ssize_t(2)});
+    columns_.push_back({key, width, a, a.mutable_data()});
+    if (columns_.back().key == "force") force_ = int(columns_.size()) - 1;
+    if (columns_.back().key == "volume") volume_ = int(columns_.size()) - 1;
+  });
+  for (const auto& k : keys) {
+    bool found = false;
+    for (const auto& c : known) found = found || c == k;
+    if (!found) {
+      std::string list;
+      for (const auto& c : known) list += (list.empty() ? "" : ", ") + c;
+      throw InputError("quantities", k, "allowed: " + list);
+    }
+  }
+}
+
+void PropertyColumns::store(std::size_t i, const BridgeProperties& b) {
+  std::size_t c = 0;
+  for_each_field(b, [&](const char* key, const auto& value) {
+    if (c >= columns_.size() || columns_[c].key != key) return;
+    if constexpr (is_tensor<decltype(value)>) {
+      columns_[c].data[2 * i] = value.axial;
+      columns_[c].data[2 * i + 1] = value.transverse;
+    } else {
+      columns_[c].data[i] = value;
+    }
+    ++c;
+  });
+}
+
+void PropertyColumns::store_nan(std::size_t i) {
+  for (auto& c : columns_)
+    for (int k = 0; k < c.width; ++k) c.data[std::size_t(c.width) * i + std::size_t(k)] = kNaN;
+}
+
+bool PropertyColumns::force_volume_only() const {
+  return columns_.size() == std::size_t(force_ >= 0) + std::size_t(volume_ >= 0);
+}
+
+void PropertyColumns::store_force_volume(std::size_t i, double force, double volume) {
+  if (force_ >= 0) columns_[std::size_t(force_)].data[i] = force;
+  if (volume_ >= 0) columns_[std::size_t(volume_)].data[i] = volume;
+}
+
+py::dict PropertyColumns::to_dict() const {
+  py::dict d;
+  for (const auto& c : columns_) d[c.key.c_str()] = c.array;
+  return d;
+}
+
+py::dict bridge_dict(const BridgeProperties& b) {
+  py::dict d;
+  for_each_field(b, [&](const char* key, const auto& value) {
+    if constexpr (is_tensor<decltype(value)>) {
+      py::list l;
+      l.append(value.axial);
+      l.append(value.transverse);
+      d[key] = l;
+    } else {
+      d[key] = value;
+    }
+  });
+  return d;
+}
+
+}  // namespace munsat::python

@@ -1,0 +1,220 @@
+// munsat._core.Table (a capillary table file and its vectorised lookup) and munsat._core.generate.
+//
+// Table.query follows `munsat-tablegen query` exactly: each distinct (r, theta, u*, method) gets
+// the pair curve of tablegen::query_curve (the slice that covers exactly that point), cached;
+// a point outside the table's axes is an InputError naming the range it lacks (or NaN with
+// nan_on_error); gaps follow the documented conventions (ruptured beyond d_rupt: NaN and
+// ruptured = True; overlap evaluated at contact; below d_min at d_min). The HDF5 reads happen
+// under the table's mutex; the lookups run in parallel without the GIL.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <tuple>
+#include <unordered_map>
+#include <vector>
+
+#include "common/input_error.hpp"
+#include "common/table_reader.hpp"
+#include "python/src/bindings.hpp"
+#include "tablegen/requests.hpp"
+
+namespace munsat::python {
+
+namespace {
+
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+py::array_t<double> to_array(const std::vector<double>& v) {
+  py::array_t<double> a(v.size());
+  std::copy(v.begin(), v.end(), a.mutable_data());
+  return a;
+}
+
+class Table {
+ public:
+  explicit Table(const std::string& path) : file_(path) {}
+  const TableData& header() const { return file_.header(); }
+  const std::string& path() const { return file_.path(); }
+
+  py::dict query(const FlatInput& r, const FlatInput& theta, const FlatInput& ustar, const FlatInput& gap,
+                 const std::string& method_name, const std::vector<std::string>& keys, bool nan_on_error,
+                 int threads_requested) {
+    const interp::Method method = interp::parse_method(method_name);
+    const std::size_t n = element_count({&r, &theta, &ustar, &gap});
+    const int threads = thread_count(threads_requested);
+    PropertyColumns out(n, keys);
+    py::array_t<bool> ruptured(n);
+    bool* rupt = ruptured.mutable_data();
+    const bool fast = out.force_volume_only();
+    FirstError first_error;
+    {
+      py::gil_scoped_release release;
+      auto fail = [&](std::size_t i, const std::exception_ptr& e) {
+        bool input_error = false;
+        try {
+          std::rethrow_exception(e);
+        } catch (const InputError&) {
+          input_error = true;
+        } catch (...) {
+        }
+        out.store_nan(i);
+        rupt[i] = false;
+        if (!(input_error && nan_on_error)) first_error.record(i, e);
+      };
+#pragma omp parallel num_threads(threads)
+      {
+        // per thread: the last point's entry, and every entry this thread has seen (the shared
+        // cache takes the mutex)
+        double last_r = 0, last_theta = 0, last_ustar = 0;
+        const Entry* entry = nullptr;
+        std::unordered_map<Key, const Entry*, KeyHash> seen;
+#pragma omp for schedule(static)
+        for (std::size_t i = 0; i < n; ++i) {
+          const double ri = r[i], ti = theta[i], ui = ustar[i], g = gap[i];
+          if (!std::isfinite(g)) {  // checked first, as the command line does
+            fail(i, std::make_exception_ptr(InputError("gap", fmt::format("{}", g), "a finite number (gap / R2)")));
+            continue;
+          }
+          if (!(std::isfinite(ri) && std::isfinite(ti) && std::isfinite(ui))) {
+            try {  // throws the command line's InputError (from the header alone, no read)
+              tablegen::query_curve(file_, ri, ti, ui, method);
+              throw std::logic_error("a non-finite table coordinate was accepted");
+            } catch (...) {
+              fail(i, std::current_exception());
+            }
+            entry = nullptr;
+            continue;
+          }
+          if (!entry || ri != last_r || ti != last_theta || ui != last_ustar) {
+            const Key key{ri, ti, ui};
+            const auto it = seen.find(key);
+            if (it != seen.end()) {
+              entry = it->second;
+            } else {
+              entry = lookup(ri, ti, ui, method);
+              if (entry->curve) seen.emplace(key, entry);
+            }
+            last_r = ri, last_theta = ti, last_ustar = ui;
+          }
+          if (!entry->curve) {
+            fail(i, entry->error);
+            entry = nullptr;
+            continue;
+          }
+          const PairCurve& c = *entry->curve;
+          rupt[i] = c.ruptured(g);
+          if (rupt[i]) {
+            out.store_nan(i);
+          } else if (fast) {
+            double f, v;
+            c.force_volume_star(g, f, v);
+            out.store_force_volume(i, f, v);
+          } else {
+            out.store(i, c.properties(g));
+          }
+        }
+      }
+    }
+    first_error.rethrow();
+    py::dict d = out.to_dict();
+    d["ruptured"] = ruptured;
+    return d;
+  }
+
+ private:
+  struct Entry {
+    std::shared_ptr<const PairCurve> curve;
+    std::exception_ptr error;
+  };
+  using Key = std::tuple<double, double, double>;
+  struct KeyHash {
+    std::size_t operator()(const Key& k) const {
+      const std::hash<double> h;
+      return h(std::get<0>(k)) ^ (h(std::get<1>(k)) * 0x9e3779b97f4a7c15ull) ^ (h(std::get<2>(k)) * 0xc2b2ae3d27d4eb4full);
+    }
+  };
+  // The entry of one point: its curve (built once, under the mutex: HDF5 reads are not
+  // thread-safe) or the error that building it gave; entries stay in the cache (stable
+  // addresses). r, theta, u* must be finite (a non-finite one is refused by query_curve before
+  // any read: see query()).
+  const Entry* lookup(double r, double theta, double ustar, interp::Method method) {
+    std::lock_guard<std::mutex> lk(mutex_);
+    const auto key = std::make_tuple(r, theta, ustar, int(method));
+    auto it = cache_.find(key);
+    if (it != cache_.end()) return &it->second;
+    Entry e;
+    try {
+      e.curve = tablegen::query_curve(file_, r, theta, ustar, method);
+    } catch (...) {
+      e.error = std::current_exception();
+    }
+    return &cache_.emplace(key, std::move(e)).first->second;
+  }
+  TableFile file_;
+  std::mutex mutex_;
+  std::map<std::tuple<double, double, double, int>, Entry> cache_;
+};
+
+py::dict generate(const std::string& spec, const std::string& out, bool progress, int threads) {
+  tablegen::GenerateOptions opt;
+  opt.threads = threads;
+  opt.progress = progress;
+  tablegen::GeneratedTable g;
+  {
+    py::gil_scoped_release release;
+    g = tablegen::generate_table_file(spec, out, opt);
+  }
+  const auto& s = g.summary;
+  py::dict d;
+  d["spec"] = spec;
+  d["path"] = out;
+  d["material"] = g.spec.material;
+  d["surface_tension_N_per_m"] = g.spec.surface_tension;
+  d["curves"] = s.curves;
+  d["bridges"] = s.bridges;
+  d["invalid_points"] = s.invalid_points;
+  d["curves_above_contact"] = s.curves_above_contact;
+  d["solves"] = s.solves;
+  d["seconds"] = s.seconds;
+  d["threads"] = s.threads;
+  d["worst_identity_residual"] = s.worst_identity_residual;
+  d["problem_curves"] = s.problem_curves;
+  d["problems"] = s.problems;
+  return d;
+}
+
+}  // namespace
+
+void register_tables(py::module_& m) {
+  py::class_<Table>(m, "Table")
+      .def(py::init<const std::string&>(), py::arg("path"))
+      .def_property_readonly("path", &Table::path)
+      .def_property_readonly("material", [](const Table& t) { return t.header().meta.material; })
+      .def_property_readonly("surface_tension_N_per_m", [](const Table& t) { return t.header().meta.surface_tension; })
+      .def_property_readonly("rel_tol", [](const Table& t) { return t.header().meta.rel_tol; })
+      .def_property_readonly("spec_toml", [](const Table& t) { return t.header().meta.spec_toml; })
+      .def_property_readonly("generator_version", [](const Table& t) { return t.header().meta.generator_version; })
+      .def_property_readonly("schema_version", [](const Table& t) { return t.header().meta.schema_version; })
+      .def_property_readonly("worst_identity_residual",
+                             [](const Table& t) { return t.header().meta.worst_identity_residual; })
+      .def_property_readonly("derivatives", [](const Table& t) { return t.header().meta.derivatives; })
+      .def_property_readonly("ustar", [](const Table& t) { return to_array(t.header().ustar); })
+      .def_property_readonly("theta_deg", [](const Table& t) { return to_array(t.header().theta_deg); })
+      .def_property_readonly("r", [](const Table& t) { return to_array(t.header().r); })
+      .def_property_readonly("s", [](const Table& t) { return to_array(t.header().s); })
+      .def(
+          "query",
+          [](Table& t, const Array& r, const Array& theta, const Array& ustar, const Array& gap,
+             const std::string& method, const std::vector<std::string>& keys, bool nan_on_error, int threads) {
+            const FlatInput fr(r), ft(theta), fu(ustar), fg(gap);
+            return t.query(fr, ft, fu, fg, method, keys, nan_on_error, threads);
+          },
+          py::arg("r"), py::arg("theta_deg"), py::arg("ustar"), py::arg("gap"), py::arg("method"),
+          py::arg("quantities"), py::arg("nan_on_error"), py::arg("threads"));
+  m.def("generate", &generate, py::arg("spec_path"), py::arg("out_path"), py::arg("progress"), py::arg("threads"));
+}
+
+}  // namespace munsat::python

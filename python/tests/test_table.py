@@ -1,0 +1,91 @@
+"""munsat.Table against `munsat-tablegen query`, against the file itself (h5py), and against itself."""
+import math
+
+import h5py
+import numpy as np
+import pytest
+
+import munsat
+from conftest import SMALL_SPEC, cli_json
+
+# (r, theta, u*, gap): on and between nodes, theta between nodes, near rupture, overlap (evaluated
+# at contact), beyond rupture
+POINTS = [(1.0, 0.0, 2.0, 0.0), (1.2, 13.0, 17.0, 0.02), (2.25, 50.0, 400.0, 0.001), (1.7, 44.4, 100.0, -0.01),
+          (1.0, 25.0, 9.0, 0.1), (1.4, 5.0, 250.0, 10.0)]
+
+
+def cli_query(table, r, theta, ustar, gap, method="cubic"):
+    return cli_json("query", "--table", table, "--r", repr(r), "--theta", repr(theta), "--ustar", repr(ustar),
+                    "--gap", repr(gap), "--method", method)
+
+
+@pytest.mark.parametrize("method", ["cubic", "linear"])
+def test_query_equals_the_cli(small_table, method):
+    t = munsat.Table(small_table)
+    for r, theta, ustar, gap in POINTS:
+        js = cli_query(small_table, r, theta, ustar, gap, method)
+        py = t.query(r, theta, ustar, gap, method=method)
+        assert py.pop("ruptured") == js["ruptured"]
+        if js["ruptured"]:
+            assert js["lookup"] is None
+            assert all(np.isnan(v).all() for v in py.values())
+        else:
+            assert py == js["lookup"], (r, theta, ustar, gap)
+
+
+def test_vectorised_query_equals_element_wise(small_table):
+    t = munsat.Table(small_table)
+    rng = np.random.default_rng(3)
+    n = 200
+    r = rng.uniform(1.0, 2.25, n)
+    theta = rng.choice([0.0, 12.5, 33.0], n)
+    ustar = rng.choice([3.0, 50.0], n)
+    gap = rng.uniform(-0.01, 0.3, n)
+    out = t.query(r, theta, ustar, gap, threads=2)
+    assert out["ruptured"].any() and not out["ruptured"].all()
+    for i in range(0, n, 7):
+        one = t.query(float(r[i]), float(theta[i]), float(ustar[i]), float(gap[i]))
+        for k, v in one.items():
+            np.testing.assert_array_equal(out[k][i], np.asarray(v), err_msg=f"{k} at {i}")
+    fast = t.query(r, theta, ustar, gap, quantities=("force", "volume"), threads=1)
+    assert set(fast) == {"force", "volume", "ruptured"}
+    for k in fast:
+        np.testing.assert_array_equal(fast[k], out[k])
+    # broadcasting: a force-gap curve per suction
+    grid = t.query(1.0, 20.0, np.array([[5.0], [80.0]]), np.linspace(0.0, 0.05, 11))
+    assert grid["force"].shape == (2, 11) and grid["mu_Saw"].shape == (2, 11, 2)
+    np.testing.assert_array_equal(grid["force"][1], t.query(1.0, 20.0, 80.0, np.linspace(0.0, 0.05, 11))["force"])
+
+
+def test_metadata_and_node_values_match_the_file(small_table):
+    t = munsat.Table(small_table)
+    assert t.material == "pytest water" and t.surface_tension_N_per_m == 0.073 and t.rel_tol == 1e-9
+    assert t.spec_toml == SMALL_SPEC
+    with h5py.File(small_table, "r") as f:
+        for name in ("ustar", "theta_deg", "r", "s"):
+            np.testing.assert_array_equal(getattr(t, name), f["axes"][name][...])
+            np.testing.assert_array_equal(t.axes[name], f["axes"][name][...])
+        # at a grid node (theta, u*, r on nodes, the gap of node s_j) the lookup returns the stored
+        # bridge up to rounding (the stored gap itself is the solved bridge's, within the
+        # solver's Newton tolerance of the node's gap)
+        iu, it, ir, j = 2, 3, 1, 4
+        u, th, r = f["axes/ustar"][iu], f["axes/theta_deg"][it], f["axes/r"][ir]
+        rupt, dmin, s = f["curve/rupture_gap"][iu, it, ir], f["curve/min_gap"][iu, it, ir], f["axes/s"][j]
+        gap = rupt - (rupt - dmin) * s * s
+        q = t.query(float(r), float(th), float(u), float(gap))
+        for key in ("force", "volume", "delta1_deg", "area", "energy"):
+            assert q[key] == pytest.approx(f["bridge"][key][iu, it, ir, j], rel=1e-13), key
+        assert q["rupture_gap"] == pytest.approx(f["curve/rupture_gap"][iu, it, ir], rel=1e-12)
+
+
+def test_outside_the_table_raises_or_gives_nan(small_table):
+    t = munsat.Table(small_table)
+    for args, key in [((1.0, 55.0, 10.0, 0.0), "theta_deg"), ((1.0, 10.0, 1.0, 0.0), "ustar range"),
+                      ((3.0, 10.0, 10.0, 0.0), "r range"), ((1.0, 10.0, 10.0, math.nan), "gap")]:
+        with pytest.raises(munsat.InputError) as e:
+            t.query(*args)
+        assert e.value.key == key
+        assert isinstance(e.value, ValueError)
+    out = t.query(1.0, np.array([10.0, 55.0, 20.0]), 10.0, 0.0, errors="nan")
+    assert np.isnan(out["force"][1]) and not np.isnan(out["force"][[0, 2]]).any()
+    assert not out["ruptured"].any()

@@ -12,7 +12,7 @@ file(GLOB MUNSAT_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sr
 pybind11_add_module(munsat_python MODULE ${MUNSAT_PYTHON_SOURCES})
 set(MUNSAT_PYTHON_PACKAGE_DIR ${CMAKE_CURRENT_BINARY_DIR}/munsat)
 set_target_properties(munsat_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${MUNSAT_PYTHON_PACKAGE_DIR})
-target_link_libraries(munsat_python PRIVATE munsat_tablegen munsat_common)
+target_link_libraries(munsat_python PRIVATE munsat_tablegen munsat_common OpenMP::OpenMP_CXX fmt::fmt)
 if(TARGET munsat_runtime)
   target_link_libraries(munsat_python PRIVATE munsat_runtime)
 endif()

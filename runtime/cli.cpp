@@ -58,6 +58,12 @@ void check_scene_memory(const Scene& sc) {
 
 }  // namespace
 
+std::unique_ptr<Runner> prepare_runner(Scene sc, RunOptions opt) {
+  check_scene_memory(sc);
+  check_output_dir("output.dir", sc.out_dir);
+  return std::make_unique<Runner>(std::move(sc), std::move(opt));
+}
+
 int run_cli(int argc, char** argv) {
   using namespace munsat;
   using namespace munsat::runtime;
@@ -101,11 +107,9 @@ int run_cli(int argc, char** argv) {
       if (!scene_path.empty()) throw InputError("--resume", resume, "give either a scene or --resume, not both");
       r = Runner::from_checkpoint(resume, sets, opt);
     } else {
-      Scene sc = scene_path.empty() ? parse_scene(default_scene_text(), "default scene", sets)
-                                    : load_scene_file(scene_path, sets);
-      check_scene_memory(sc);
-      check_output_dir("output.dir", sc.out_dir);
-      r = std::make_unique<Runner>(std::move(sc), opt);
+      r = prepare_runner(scene_path.empty() ? parse_scene(default_scene_text(), "default scene", sets)
+                                            : load_scene_file(scene_path, sets),
+                         opt);
     }
     r->run();
     return kExitOk;

@@ -112,6 +112,11 @@ Measure Runner::measure() {
 }
 
 void Runner::write_row(const Measure& m) {
+  write_files(m);
+  if (opt.on_row) opt.on_row(m);
+}
+
+void Runner::write_files(const Measure& m) {
   if (h5_) h5_->append_row(hdf5_row(m));
   if (!csv_) return;
   if (csv_header_needed_) {
@@ -279,7 +284,8 @@ int Runner::run() {
         continue;
       }
     }
-    if (opt.stop_after >= 0 && eng.step >= opt.stop_after) {
+    if ((opt.stop_after >= 0 && eng.step >= opt.stop_after) ||
+        (opt.stop_request && opt.stop_request->load(std::memory_order_relaxed))) {
       write_checkpoint(ck);
       if (!opt.quiet) fmt::print("stopped at step {}; checkpoint {}\n", eng.step, ck);
       return 1;

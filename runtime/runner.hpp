@@ -7,7 +7,9 @@
 //   output_columns.cpp  the output columns (CSV, HDF5, documentation)
 //   vtk_output.cpp      VTK frames
 //   checkpoint.cpp      checkpoints (atomic) and resume
+#include <atomic>
 #include <cstdint>
+#include <functional>
 #include <fstream>
 #include <memory>
 #include <random>
@@ -28,6 +30,12 @@ struct RunOptions {
   bool quiet = false;              // no progress / summary on stdout
   std::string checkpoint_override; // write checkpoints here instead of output.checkpoint
   std::string export_packing;      // write the final packing as text (cell + x y z r) here
+  // Checked once per step, where stop_after is: once it reads true the run stops the same way
+  // (checkpoint, run() returns 1). Set from a signal handler or another thread.
+  const std::atomic<bool>* stop_request = nullptr;
+  // Called with every output row, after the row is written (CSV / HDF5); an exception it throws
+  // ends the run.
+  std::function<void(const Measure&)> on_row;
 };
 
 struct StageState {
@@ -75,7 +83,8 @@ class Runner {
   bool strain_target_reached(const StageSpec& s) const;  // strain_path / triaxial: the stage's strain
   void control(const StageSpec& s);
   void servo_axis(int k, double target, const StageSpec& s);
-  void write_row(const Measure& m);
+  void write_row(const Measure& m);    // the files, then opt.on_row
+  void write_files(const Measure& m);  // CSV and HDF5 rows
   void progress(const StageSpec& s, bool force);
   std::unique_ptr<std::ofstream> csv_;
   std::unique_ptr<Hdf5Series> h5_;

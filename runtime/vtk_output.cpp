@@ -17,18 +17,12 @@ constexpr const char* kHeader =
 
 std::string vec3(double x, double y, double z) { return fmt::format("{:.9g} {:.9g} {:.9g}\n", x, y, z); }
 
-// A bridge at a gap: its pair and the capillary force magnitude at the frame's positions.
-struct GapBridge {
-  std::size_t k;
-  double force, gap;
-};
+}  // namespace
 
-// The capillary force per bridge (on j: -F n) from the bridge's curve, as the force pass applies it:
-// at contact the force at D = 0, at a gap the force at D.
-void bridge_forces(const Engine& eng, std::vector<Vec3>& per_particle, std::vector<GapBridge>& at_gap) {
+void bridge_forces(const Engine& eng, std::vector<Vec3>& per_particle, std::vector<BridgeForce>& bridges) {
   const Pairs& P = eng.pairs;
   per_particle.assign(eng.p.size(), Vec3::Zero());
-  at_gap.clear();
+  bridges.clear();
   if (!eng.wet || P.pb.size() != P.size()) return;
   for (std::size_t k = 0; k < P.size(); ++k) {
     if (!P.bridge[k]) continue;
@@ -41,9 +35,11 @@ void bridge_forces(const Engine& eng, std::vector<Vec3>& per_particle, std::vect
     const Vec3 on_j = -F / d * l;
     per_particle[static_cast<std::size_t>(j)] += on_j;
     per_particle[static_cast<std::size_t>(i)] -= on_j;
-    if (!contact) at_gap.push_back({k, F, gap});
+    bridges.push_back({k, F, gap, contact});
   }
 }
+
+namespace {
 
 // Points and line cells (sphere i to i + l) of the pairs ks.
 void write_lines(std::ofstream& o, const Engine& eng, const std::vector<Vec3>& x, const std::vector<std::size_t>& ks) {
@@ -112,21 +108,24 @@ void write_contacts(const std::string& path, const Engine& eng, const std::vecto
 }
 
 void write_bridges(const std::string& path, const Engine& eng, const std::vector<Vec3>& x,
-                   const std::vector<GapBridge>& at_gap) {
+                   const std::vector<BridgeForce>& bridges) {
+  std::vector<BridgeForce> at_gap;
+  for (const BridgeForce& b : bridges)
+    if (!b.contact) at_gap.push_back(b);
   std::vector<std::size_t> ks;
-  for (const GapBridge& b : at_gap) ks.push_back(b.k);
+  for (const BridgeForce& b : at_gap) ks.push_back(b.k);
   std::ofstream o(path);
   write_lines(o, eng, x, ks);
   o << "<CellData Scalars=\"capillary_force\" Vectors=\"force\">\n"
     << "<DataArray type=\"Float64\" Name=\"capillary_force\" format=\"ascii\">\n";
-  for (const GapBridge& b : at_gap) o << fmt::format("{:.9g}\n", b.force);
+  for (const BridgeForce& b : at_gap) o << fmt::format("{:.9g}\n", b.force);
   o << "</DataArray><DataArray type=\"Float64\" Name=\"force\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-  for (const GapBridge& b : at_gap) {
+  for (const BridgeForce& b : at_gap) {
     const Vec3 l = branch_vector(eng, b.k), f = -b.force / l.norm() * l;
     o << vec3(f[0], f[1], f[2]);
   }
   o << "</DataArray><DataArray type=\"Float64\" Name=\"gap\" format=\"ascii\">\n";
-  for (const GapBridge& b : at_gap) o << fmt::format("{:.9g}\n", b.gap);
+  for (const BridgeForce& b : at_gap) o << fmt::format("{:.9g}\n", b.gap);
   o << "</DataArray></CellData>\n</Piece></UnstructuredGrid></VTKFile>\n";
 }
 }  // namespace
@@ -142,12 +141,12 @@ void write_vtk_frame(const Engine& eng, bool wet, const std::string& dir, std::i
     x[k] = eng.H * s;
   }
   std::vector<Vec3> fcap;
-  std::vector<GapBridge> at_gap;
-  if (wet) bridge_forces(eng, fcap, at_gap);
+  std::vector<BridgeForce> bridges;
+  if (wet) bridge_forces(eng, fcap, bridges);
   const auto file = [&](const char* kind, std::int64_t f) { return fmt::format("{}_{:06d}.vtu", kind, f); };
   write_particles(path_join(dir, file("particles", frame)), eng, x, wet, fcap);
   write_contacts(path_join(dir, file("contacts", frame)), eng, x);
-  if (wet) write_bridges(path_join(dir, file("bridges", frame)), eng, x, at_gap);
+  if (wet) write_bridges(path_join(dir, file("bridges", frame)), eng, x, bridges);
   frame_times.push_back(eng.time);
   std::vector<const char*> kinds = {"particles", "contacts"};
   if (wet) kinds.push_back("bridges");

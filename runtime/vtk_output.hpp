@@ -16,6 +16,18 @@
 
 namespace munsat::runtime {
 
+// A live bridge: pair k, its capillary force magnitude (N; on j it is -force l/|l|, towards i) and
+// gap (m; negative: overlap) at the current positions, as the force pass applies it (at contact
+// the force at D = 0).
+struct BridgeForce {
+  std::size_t k;
+  double force, gap;
+  bool contact;
+};
+// Every live bridge (bridges at a gap beyond their rupture distance are left out) and the sum of
+// the bridge forces on each particle. Empty for a dry scene.
+void bridge_forces(const Engine& eng, std::vector<Vec3>& per_particle, std::vector<BridgeForce>& bridges);
+
 // Writes frame number `frame` of the engine's current state into dir and appends time to
 // frame_times (the .pvd files list every frame so far). wet: the scene has capillary bridges.
 void write_vtk_frame(const Engine& eng, bool wet, const std::string& dir, std::int64_t frame,

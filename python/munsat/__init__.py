@@ -11,7 +11,8 @@ as [axial, transverse]) for scalar arguments, a dict of NumPy arrays (tensors wi
 of 2) for arrays, which broadcast (NumPy rules) and are computed in parallel without the GIL.
 
 Tables: ``munsat.Table(path)`` (metadata, axes, ``.query`` as ``munsat-tablegen query``) and
-``munsat.generate(spec_path, out_path)``. DEM: ``munsat.Scene`` and ``munsat.run``.
+``munsat.generate(spec_path, out_path)``. DEM: ``munsat.Scene``, ``munsat.run`` and ``munsat.resume``
+(``munsat.output_columns()`` lists the time-series columns with units and meaning).
 
 Bad input raises ``munsat.InputError`` (a ValueError) with ``.key``, ``.value``, ``.allowed``.
 """
@@ -22,9 +23,11 @@ import numpy as np
 from ._errors import FileFormatError, InputError, RunFailure
 from . import _core
 from ._arrays import broadcast, check_choice, is_scalar, reshape_columns, threads_arg
+from ._run import RunInterrupted, RunResult, Scene, resume, run
 
 __version__ = _core.__version__
-__all__ = ["solve", "rupture", "Table", "generate", "InputError", "FileFormatError", "RunFailure", "DEFAULT_REL_TOL"]
+__all__ = ["solve", "rupture", "Table", "generate", "Scene", "run", "resume", "RunResult", "RunInterrupted",
+           "InputError", "FileFormatError", "RunFailure", "DEFAULT_REL_TOL", "output_columns"]
 
 DEFAULT_REL_TOL = _core.DEFAULT_REL_TOL  # CVODES relative tolerance of munsat-tablegen solve/rupture
 _ERRORS = ("raise", "nan")
@@ -131,3 +134,8 @@ def generate(spec_path, out_path, progress=True, threads=None):
 
     The file is written as OUT.tmp and renamed when complete. Returns the summary as a dict."""
     return _core.generate(os.fspath(spec_path), os.fspath(out_path), bool(progress), threads_arg(threads))
+
+
+def output_columns():
+    """The time-series columns (CSV / HDF5 / RunResult.timeseries): name, unit, meaning, wet."""
+    return _core.output_columns()

@@ -21,6 +21,7 @@ namespace py = pybind11;
 void register_errors(py::module_& m);   // errors.cpp
 void register_bridges(py::module_& m);  // bridges.cpp: solve, rupture
 void register_tables(py::module_& m);   // tables.cpp: Table, generate
+void register_runs(py::module_& m);     // runs.cpp: scenes and DEM runs
 
 // A broadcast input: length 1 (the same value for every element) or n (one per element). The
 // Python layer (munsat/_arrays.py) broadcasts and flattens; this holds the buffer.

@@ -8,4 +8,5 @@ PYBIND11_MODULE(_core, m) {
   munsat::python::register_errors(m);
   munsat::python::register_bridges(m);
   munsat::python::register_tables(m);
+  munsat::python::register_runs(m);
 }

@@ -78,6 +78,9 @@ class FirstError {
       error_ = std::move(e);
     }
   }
+  // An element's error in a call with errors="nan" (nan_on_input_error) or "raise": an InputError
+  // gives NaN in the first case (returns true); anything else is recorded (returns false).
+  bool record_or_nan(std::size_t index, const std::exception_ptr& e, bool nan_on_input_error);
   void rethrow() const {
     if (error_) std::rethrow_exception(error_);
   }

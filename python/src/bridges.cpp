@@ -88,16 +88,8 @@ py::dict solve_many(const FlatInput& r, const FlatInput& theta, const FlatInput&
   FirstError first_error;
   {
     py::gil_scoped_release release;
-    auto fail = [&](std::size_t i, std::exception_ptr e) {
-      bool input_error = false;
-      try {
-        std::rethrow_exception(e);
-      } catch (const InputError&) {
-        input_error = true;
-      } catch (...) {
-      }
-      if (input_error && nan_on_error) out.store_nan(i);
-      else first_error.record(i, e);
+    auto fail = [&](std::size_t i, const std::exception_ptr& e) {
+      if (first_error.record_or_nan(i, e, nan_on_error)) out.store_nan(i);
     };
     auto invalid = [&](std::size_t i) {
       try {

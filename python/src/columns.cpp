@@ -92,6 +92,19 @@ py::dict PropertyColumns::to_dict() const {
   return d;
 }
 
+bool FirstError::record_or_nan(std::size_t index, const std::exception_ptr& e, bool nan_on_input_error) {
+  bool input_error = false;
+  try {
+    std::rethrow_exception(e);
+  } catch (const InputError&) {
+    input_error = true;
+  } catch (...) {
+  }
+  if (input_error && nan_on_input_error) return true;
+  record(index, e);
+  return false;
+}
+
 py::dict bridge_dict(const BridgeProperties& b) {
   py::dict d;
   for_each_field(b, [&](const char* key, const auto& value) {

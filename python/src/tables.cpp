@@ -53,16 +53,9 @@ class Table {
     {
       py::gil_scoped_release release;
       auto fail = [&](std::size_t i, const std::exception_ptr& e) {
-        bool input_error = false;
-        try {
-          std::rethrow_exception(e);
-        } catch (const InputError&) {
-          input_error = true;
-        } catch (...) {
-        }
         out.store_nan(i);
         rupt[i] = false;
-        if (!(input_error && nan_on_error)) first_error.record(i, e);
+        first_error.record_or_nan(i, e, nan_on_error);
       };
 #pragma omp parallel num_threads(threads)
       {

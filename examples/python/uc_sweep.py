@@ -33,6 +33,6 @@ for u_c in (10e3, 30e3, 100e3, 300e3):
     res = munsat.run(scene, progress=False)
     ts = res.timeseries
     last = -1  # the end of the run (the wet stage ends re-equilibrated)
-    print(f"{u_c / 1e3:10.1f} {100 * ts['S_r'][last]:8.3f} {ts['n_bridges'][last]:8d} {ts['p_cap_Pa'][last] / 1e3:12.3f} "
+    print(f"{u_c / 1e3:10.1f} {100 * ts['S_r'][last]:8.3f} {int(ts['n_bridges'][last]):8d} {ts['p_cap_Pa'][last] / 1e3:12.3f} "
           f"{ts['q_cap_Pa'][last] / 1e3:12.3f} {ts['p_bishop_Pa'][last] / 1e3:15.3f} {ts['p_total_Pa'][last] / 1e3:14.3f}")
 print("time series and checkpoints:", out)

@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "common/exit_status.hpp"
+#include "common/input_error.hpp"
 
 namespace munsat {
 
@@ -56,6 +57,37 @@ void write_file_atomically(const std::string& path, std::span<const unsigned cha
     ::fsync(dfd);
     ::close(dfd);
   }
+}
+
+AppendFile::AppendFile(const std::string& path, long long keep) : path_(path) {
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC | (keep < 0 ? O_TRUNC : 0), 0644);
+  if (fd_ < 0) throw IoError(path, std::string("cannot be opened for writing: ") + std::strerror(errno));
+  if (keep >= 0) {
+    const off_t end = ::lseek(fd_, 0, SEEK_END);
+    if (end < keep) {
+      ::close(fd_);
+      fd_ = -1;
+      throw FileFormatError(path, "length", std::to_string(end) + " bytes, the checkpoint records " +
+                                                std::to_string(keep) + ": the file was shortened or replaced");
+    }
+    if (::ftruncate(fd_, keep) != 0) throw IoError(path, std::string("cannot be truncated: ") + std::strerror(errno));
+    size_ = static_cast<unsigned long long>(keep);
+  }
+  if (::lseek(fd_, static_cast<off_t>(size_), SEEK_SET) < 0)
+    throw IoError(path, std::string("seek failed: ") + std::strerror(errno));
+}
+
+AppendFile::~AppendFile() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void AppendFile::append(const std::string& text) {
+  write_all(fd_, text.data(), text.size(), path_);
+  size_ += text.size();
+}
+
+void write_file_atomically(const std::string& path, const std::string& text) {
+  write_file_atomically(path, std::span<const unsigned char>(reinterpret_cast<const unsigned char*>(text.data()), text.size()));
 }
 
 }  // namespace munsat

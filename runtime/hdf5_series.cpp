@@ -1,64 +1,98 @@
 #include "runtime/hdf5_series.hpp"
 
+#include <hdf5.h>
+
 #include <filesystem>
+#include <span>
 #include <stdexcept>
 
+#include "common/atomic_file.hpp"
 #include "common/input_error.hpp"
+#include "common/table_hdf5.hpp"
 
 namespace munsat::runtime {
 
-Hdf5Series::Hdf5Series(const std::string& path, const std::vector<std::string>& columns, bool append) {
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const bool reopen = append && std::filesystem::exists(path);
-  file_ = reopen ? H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT)
-                 : H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (file_ < 0) throw InputError("output.hdf5", path, "a writable HDF5 file");
-  group_ = reopen ? H5Gopen2(file_, "timeseries", H5P_DEFAULT)
-                  : H5Gcreate2(file_, "timeseries", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  if (group_ < 0) throw FileFormatError(path, "/timeseries", "missing group");
-  for (const auto& c : columns) {
-    hid_t ds = -1;
-    if (reopen) {
-      ds = H5Dopen2(group_, c.c_str(), H5P_DEFAULT);
-      if (ds < 0) throw FileFormatError(path, "/timeseries/" + c, "missing dataset");
-      hid_t sp = H5Dget_space(ds);
-      hsize_t n = 0;
-      H5Sget_simple_extent_dims(sp, &n, nullptr);
-      H5Sclose(sp);
-      rows_ = n;
-    } else {
-      hsize_t dims = 0, maxd = H5S_UNLIMITED, chunk = 256;
-      hid_t sp = H5Screate_simple(1, &dims, &maxd);
-      hid_t pl = H5Pcreate(H5P_DATASET_CREATE);
-      H5Pset_chunk(pl, 1, &chunk);
-      ds = H5Dcreate2(group_, c.c_str(), H5T_IEEE_F64LE, sp, H5P_DEFAULT, pl, H5P_DEFAULT);
-      H5Pclose(pl);
-      H5Sclose(sp);
-      if (ds < 0) throw FileFormatError(path, "/timeseries/" + c, "cannot create dataset");
-    }
-    sets_.push_back(ds);
+using h5::Handle;
+
+namespace {
+
+constexpr const char* kGroup = "timeseries";
+
+[[noreturn]] void build_failed(const std::string& path, const std::string& what) {
+  throw std::runtime_error("building " + path + " in memory: " + what);
+}
+
+}  // namespace
+
+Hdf5Series::Hdf5Series(const std::string& path, const std::vector<std::string>& columns, bool append)
+    : path_(path), columns_(columns), data_(columns.size()) {
+  h5::silence_errors();
+  if (!append || !std::filesystem::exists(path)) {
+    write();  // an empty series: the file exists from the start
+    return;
+  }
+  Handle f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
+  if (!f.ok()) throw FileFormatError(path, "file", "not a readable HDF5 time series (output.hdf5)");
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    const std::string name = std::string("/") + kGroup + "/" + columns[c];
+    if (H5Lexists(f.get(), (std::string("/") + kGroup).c_str(), H5P_DEFAULT) <= 0 ||
+        H5Lexists(f.get(), name.c_str(), H5P_DEFAULT) <= 0)
+      throw FileFormatError(path, name, "missing dataset");
+    Handle d(H5Dopen2(f.get(), name.c_str(), H5P_DEFAULT));
+    Handle sp(H5Dget_space(d.get()));
+    hsize_t n = 0;
+    if (!d.ok() || H5Sget_simple_extent_ndims(sp.get()) != 1 || H5Sget_simple_extent_dims(sp.get(), &n, nullptr) < 0)
+      throw FileFormatError(path, name, "not a 1-D dataset");
+    if (c > 0 && n != rows_) throw FileFormatError(path, name, "length differs from the other columns");
+    rows_ = n;
+    data_[c].resize(n);
+    if (n > 0 && H5Dread(d.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data_[c].data()) < 0)
+      throw FileFormatError(path, name, "unreadable");
   }
 }
 
-Hdf5Series::~Hdf5Series() {
-  for (hid_t d : sets_) H5Dclose(d);
-  if (group_ >= 0) H5Gclose(group_);
-  if (file_ >= 0) H5Fclose(file_);
+void Hdf5Series::truncate_to(std::size_t n) {
+  if (n > rows_)
+    throw FileFormatError(path_, "/timeseries", "has " + std::to_string(rows_) + " rows, the checkpoint records " +
+                                                    std::to_string(n));
+  for (auto& col : data_) col.resize(n);
+  rows_ = n;
+  write();
 }
 
 void Hdf5Series::append_row(const std::vector<double>& values) {
-  const hsize_t n = rows_ + 1, one = 1, off = rows_;
-  for (std::size_t c = 0; c < sets_.size() && c < values.size(); ++c) {
-    H5Dset_extent(sets_[c], &n);
-    hid_t fs = H5Dget_space(sets_[c]);
-    H5Sselect_hyperslab(fs, H5S_SELECT_SET, &off, nullptr, &one, nullptr);
-    hid_t ms = H5Screate_simple(1, &one, nullptr);
-    H5Dwrite(sets_[c], H5T_NATIVE_DOUBLE, ms, fs, H5P_DEFAULT, &values[c]);
-    H5Sclose(ms);
-    H5Sclose(fs);
+  for (std::size_t c = 0; c < data_.size(); ++c) data_[c].push_back(c < values.size() ? values[c] : 0.0);
+  ++rows_;
+  write();
+}
+
+void Hdf5Series::write() const {
+  std::vector<unsigned char> image;
+  {
+    Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
+    if (!fapl.ok() || H5Pset_fapl_core(fapl.get(), 1 << 16, /*backing_store=*/0) < 0)
+      build_failed(path_, "cannot set up the HDF5 core driver");
+    Handle f(H5Fcreate(path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()));
+    if (!f.ok()) build_failed(path_, "cannot create the file");
+    Handle g(H5Gcreate2(f.get(), kGroup, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+    if (!g.ok()) build_failed(path_, "cannot create /timeseries");
+    Handle dcpl(H5Pcreate(H5P_DATASET_CREATE));
+    if (!dcpl.ok() || H5Pset_obj_track_times(dcpl.get(), 0) < 0) build_failed(path_, "dataset properties");
+    const hsize_t n = rows_;
+    for (std::size_t c = 0; c < columns_.size(); ++c) {
+      Handle sp(H5Screate_simple(1, &n, nullptr));
+      Handle d(H5Dcreate2(g.get(), columns_[c].c_str(), H5T_IEEE_F64LE, sp.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT));
+      if (!d.ok()) build_failed(path_, "cannot create /timeseries/" + columns_[c]);
+      if (n > 0 && H5Dwrite(d.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data_[c].data()) < 0)
+        build_failed(path_, "cannot write /timeseries/" + columns_[c]);
+    }
+    if (H5Fflush(f.get(), H5F_SCOPE_GLOBAL) < 0) build_failed(path_, "flush failed");
+    const ssize_t size = H5Fget_file_image(f.get(), nullptr, 0);
+    if (size <= 0) build_failed(path_, "cannot take the file image");
+    image.resize(static_cast<std::size_t>(size));
+    if (H5Fget_file_image(f.get(), image.data(), image.size()) != size) build_failed(path_, "cannot take the file image");
   }
-  rows_ = n;
-  H5Fflush(file_, H5F_SCOPE_LOCAL);
+  write_file_atomically(path_, image);
 }
 
 }  // namespace munsat::runtime

@@ -5,7 +5,10 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
+#include "common/atomic_file.hpp"
+#include "common/exit_status.hpp"
 #include "runtime/runner.hpp"
 #include "runtime/wet_coupling.hpp"
 
@@ -42,7 +45,7 @@ void bridge_forces(const Engine& eng, std::vector<Vec3>& per_particle, std::vect
 namespace {
 
 // Points and line cells (sphere i to i + l) of the pairs ks.
-void write_lines(std::ofstream& o, const Engine& eng, const std::vector<Vec3>& x, const std::vector<std::size_t>& ks) {
+void write_lines(std::ostream& o, const Engine& eng, const std::vector<Vec3>& x, const std::vector<std::size_t>& ks) {
   o << kHeader << "<UnstructuredGrid><Piece NumberOfPoints=\"" << 2 * ks.size() << "\" NumberOfCells=\"" << ks.size()
     << "\">\n<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
   for (std::size_t k : ks) {
@@ -64,7 +67,7 @@ void write_lines(std::ofstream& o, const Engine& eng, const std::vector<Vec3>& x
 void write_particles(const std::string& path, const Engine& eng, const std::vector<Vec3>& x, bool wet,
                      const std::vector<Vec3>& fcap) {
   const std::size_t n = eng.p.size();
-  std::ofstream o(path);
+  std::ostringstream o;
   o << kHeader << "<UnstructuredGrid><Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n<Points>"
     << "<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
   for (const Vec3& p : x) o << vec3(p[0], p[1], p[2]);
@@ -91,13 +94,14 @@ void write_particles(const std::string& path, const Engine& eng, const std::vect
     for (const Vec3& f : fcap) o << vec3(f[0], f[1], f[2]);
   }
   o << "</DataArray></PointData>\n</Piece></UnstructuredGrid></VTKFile>\n";
+  write_file_atomically(path, o.str());
 }
 
 void write_contacts(const std::string& path, const Engine& eng, const std::vector<Vec3>& x) {
   std::vector<std::size_t> cs;
   for (std::size_t k = 0; k < eng.pairs.size(); ++k)
     if (eng.pairs.touching[k]) cs.push_back(k);
-  std::ofstream o(path);
+  std::ostringstream o;
   write_lines(o, eng, x, cs);
   o << "<CellData Scalars=\"normal_force\" Vectors=\"force\">\n"
     << "<DataArray type=\"Float64\" Name=\"normal_force\" format=\"ascii\">\n";
@@ -105,6 +109,7 @@ void write_contacts(const std::string& path, const Engine& eng, const std::vecto
   o << "</DataArray><DataArray type=\"Float64\" Name=\"force\" NumberOfComponents=\"3\" format=\"ascii\">\n";
   for (std::size_t k : cs) o << vec3(eng.pairs.out[k].fx, eng.pairs.out[k].fy, eng.pairs.out[k].fz);
   o << "</DataArray></CellData>\n</Piece></UnstructuredGrid></VTKFile>\n";
+  write_file_atomically(path, o.str());
 }
 
 void write_bridges(const std::string& path, const Engine& eng, const std::vector<Vec3>& x,
@@ -114,7 +119,7 @@ void write_bridges(const std::string& path, const Engine& eng, const std::vector
     if (!b.contact) at_gap.push_back(b);
   std::vector<std::size_t> ks;
   for (const BridgeForce& b : at_gap) ks.push_back(b.k);
-  std::ofstream o(path);
+  std::ostringstream o;
   write_lines(o, eng, x, ks);
   o << "<CellData Scalars=\"capillary_force\" Vectors=\"force\">\n"
     << "<DataArray type=\"Float64\" Name=\"capillary_force\" format=\"ascii\">\n";
@@ -127,12 +132,15 @@ void write_bridges(const std::string& path, const Engine& eng, const std::vector
   o << "</DataArray><DataArray type=\"Float64\" Name=\"gap\" format=\"ascii\">\n";
   for (const BridgeForce& b : at_gap) o << fmt::format("{:.9g}\n", b.gap);
   o << "</DataArray></CellData>\n</Piece></UnstructuredGrid></VTKFile>\n";
+  write_file_atomically(path, o.str());
 }
 }  // namespace
 
 void write_vtk_frame(const Engine& eng, bool wet, const std::string& dir, std::int64_t frame,
                      std::vector<double>& frame_times) {
-  std::filesystem::create_directories(dir.empty() ? "." : dir);
+  std::error_code ec;
+  std::filesystem::create_directories(dir.empty() ? "." : dir, ec);
+  if (ec) throw IoError(dir, "cannot create the directory: " + ec.message());
   const std::size_t n = eng.p.size();
   std::vector<Vec3> x(n);
   for (std::size_t k = 0; k < n; ++k) {
@@ -151,12 +159,13 @@ void write_vtk_frame(const Engine& eng, bool wet, const std::string& dir, std::i
   std::vector<const char*> kinds = {"particles", "contacts"};
   if (wet) kinds.push_back("bridges");
   for (const char* kind : kinds) {
-    std::ofstream o(path_join(dir, std::string(kind) + ".pvd"));
+    std::ostringstream o;
     o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
     for (std::size_t f = 0; f < frame_times.size(); ++f)
       o << fmt::format("<DataSet timestep=\"{:.9g}\" part=\"0\" file=\"{}\"/>\n", frame_times[f],
                        file(kind, static_cast<std::int64_t>(f)));
     o << "</Collection>\n</VTKFile>\n";
+    write_file_atomically(path_join(dir, std::string(kind) + ".pvd"), o.str());
   }
 }
 

@@ -1,7 +1,8 @@
 #pragma once
 // VTK frames for ParaView (ASCII VTU, written by hand): per frame particles_NNNNNN.vtu and
 // contacts_NNNNNN.vtu, in wet scenes also bridges_NNNNNN.vtu; a .pvd collection per kind lists the
-// frames with their times.
+// frames with their times. Every file is written whole (FILE.tmp, checked writes, renamed), so a
+// frame on disk is complete; a failed write is an IoError naming the file.
 //   particles: radius, id, velocity (affine part included), force (contact sum); wet scenes also
 //              capillary_force, the sum of the bridge forces on the sphere (at contact and at a gap)
 //   contacts:  one line per contact from sphere i to i + l (periodic contacts stick out of the

@@ -1,9 +1,14 @@
 #pragma once
 // Checkpoints: the binary file that --resume continues from, bitwise.
 //
-// Layout: magic "MUNSATCP", version (uint32), the scene text, then the fields of
-// checkpoint_fields() in its order, then the magic again (a truncated file fails on it). Numbers are
-// raw little-endian bytes; a vector is its size (uint64) then its elements; a string likewise.
+// Layout: magic "MUNSATCP", version (uint32), the header (CheckpointHeader: scene text, base
+// directory, table digest, stage position), then the fields of checkpoint_fields() in its order,
+// then the magic again and zlib's crc32 of everything before it (uint32). Numbers are raw
+// little-endian bytes; a vector is its size (uint64) then its elements; a string likewise.
+// Written whole to FILE.tmp (checked writes, fsync) and renamed: a checkpoint on disk is complete.
+// Reading checks the checksum first (any corrupted byte is refused), then every length against
+// what is left of the file, then the state (verify_state: lengths consistent, indices in range,
+// values finite, radii and masses > 0): a bad file is a FileFormatError naming what is wrong.
 //
 // ONE list of fields serves both directions: checkpoint_fields(archive, runner) is a template called
 // with a writer on a const Runner and with a reader on a Runner, so a field cannot be written and
@@ -19,6 +24,7 @@
 // history arrays with the archive calls above. Nothing else is needed for them to be saved and
 // restored. The shear history of the linear law (Pairs::fs, Pairs::nprev) is part of the list's
 // own arrays.
+#include <cstdint>
 #include <string>
 
 namespace munsat::runtime {
@@ -27,12 +33,21 @@ class Runner;
 
 // Magic and version at the start of every checkpoint.
 inline constexpr char kCheckpointMagic[8] = {'M', 'U', 'N', 'S', 'A', 'T', 'C', 'P'};
-inline constexpr unsigned kCheckpointVersion = 1;
+inline constexpr unsigned kCheckpointVersion = 2;
 
-// Writes r's state to path (via path + ".tmp", renamed when complete). Errors name output.checkpoint.
+struct CheckpointHeader {
+  std::string scene_text;    // the scene after its --set overrides
+  std::string base_dir;      // absolute directory relative output and table paths refer to
+  std::string table_digest;  // the capillary table's content digest (wet scenes; "" dry)
+  std::int32_t stage_index = 0;
+  bool stage_started = false, finished_all = false;
+};
+
+// Writes r's state to path (via path + ".tmp", renamed when complete). IoError when a write fails.
 void write_checkpoint(const Runner& r, const std::string& path);
-// The scene text stored in a checkpoint (to build the Runner that read_checkpoint fills).
-std::string checkpoint_scene_text(const std::string& path);
+// The header of a checkpoint (to build the Runner that read_checkpoint fills). FileFormatError on a
+// bad file (checksum included).
+CheckpointHeader read_checkpoint_header(const std::string& path);
 // Restores r's state from path (r built from the same scene). FileFormatError on a bad file.
 void read_checkpoint(Runner& r, const std::string& path);
 

@@ -79,7 +79,7 @@ int run_cli(int argc, char** argv) {
   app.add_option("--threads", opt.threads, "OpenMP threads (default: integrator.threads, then OMP_NUM_THREADS)")
       ->check(CLI::Range(1, 4096));
   app.add_option("--stop-after", opt.stop_after, "stop at this global step and write a checkpoint")
-      ->check(CLI::Range(std::int64_t{1}, INT64_MAX));
+      ->check(CLI::Range(std::int64_t{0}, INT64_MAX));
   app.add_option("--checkpoint", opt.checkpoint_override, "checkpoint file (overrides output.dir/output.checkpoint)")
       ->check(kNotAnOption);
   app.add_option("--export-packing", opt.export_packing, "write the final packing (cell, x y z r) as text")

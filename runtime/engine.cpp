@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 
@@ -939,6 +940,7 @@ void Engine::integrate() {
   // whose forces it summed, and its caches keep them for the next force pass
   const auto weights = chunk_weights();
   double maxd2 = 0.0;
+  constexpr double kHuge = std::numeric_limits<double>::infinity();
 #pragma omp parallel if (n > 1000) reduction(max : maxd2)
   {
     Tile tl;  // per thread
@@ -972,7 +974,7 @@ void Engine::integrate() {
         const std::size_t m = i - i0;
         KP[i] = {S[0][i], S[1][i], S[2][i], RR[i]};
         KV[i] = {V[0][i], V[1][i], V[2][i], 0.0, W[0][i], W[1][i], W[2][i], 0.0};
-        maxd2 = std::max(maxd2, tl.d2[m]);
+        maxd2 = std::max(maxd2, tl.d2[m] <= kHuge ? tl.d2[m] : kHuge);  // NaN counts as huge: the health check sees it
       }
     }
     }

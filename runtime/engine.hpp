@@ -166,7 +166,7 @@ class Engine {
   bool need_build = true;
   Sums sums;                 // from the last force pass
   double unbalanced = 0.0;   // mean |F_i| / mean |f_c| (YADE's unbalancedForce)
-  double max_disp = 0.0;     // max fluctuating displacement since the last build
+  double max_disp = 0.0;     // max fluctuating displacement since the last build (+inf when one is not finite)
 
   void set_params(const EngineParams& ep);
   void set_friction_deg(double deg);

@@ -3,13 +3,18 @@
 #include <fmt/format.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <sstream>
 
 #include "common/input_error.hpp"
+#include "common/exit_status.hpp"
 #include "runtime/checkpoint.hpp"
+#include "runtime/health_check.hpp"
 #include "runtime/output_columns.hpp"
 #include "runtime/vtk_output.hpp"
 
@@ -29,6 +34,14 @@ std::string path_join(const std::string& dir, const std::string& file) {
 }
 
 Runner::Runner(Scene scene, RunOptions o) : sc(std::move(scene)), opt(std::move(o)) {
+  // Relative output and table paths refer to the directory of the first start, also on a resume
+  // from elsewhere (the checkpoint records it).
+  base_dir = opt.base_dir.empty() ? std::filesystem::current_path().string() : opt.base_dir;
+  const auto resolve = [this](std::string& path) {
+    if (!path.empty() && std::filesystem::path(path).is_relative()) path = (std::filesystem::path(base_dir) / path).string();
+  };
+  resolve(sc.out_dir);
+  resolve(sc.table);
   EngineParams ep;
   ep.density = sc.density;
   ep.young = sc.young;
@@ -117,18 +130,23 @@ void Runner::write_row(const Measure& m) {
 }
 
 void Runner::write_files(const Measure& m) {
-  if (h5_) h5_->append_row(hdf5_row(m));
+  if (h5_) {
+    h5_->append_row(hdf5_row(m));
+    hdf5_rows = h5_->rows();
+  }
   if (!csv_) return;
   if (csv_header_needed_) {
-    *csv_ << csv_header(m.wet) << "\n";
+    csv_->append(csv_header(m.wet) + "\n");
     csv_header_needed_ = false;
   }
   if (m.wet && m.w.check_flag && !opt.quiet)
     fmt::print("WARNING: step {}: Eq. 4 and Eq. 5 differ by {:.3g} (relative) > {:.1g}, above the lookup's error bound\n",
                m.step, m.w.rel_eq4_eq5, WetCoupling::check_tolerance);
-  *csv_ << csv_row(m) << "\n";
-  csv_->flush();
+  csv_->append(csv_row(m) + "\n");
+  csv_bytes = csv_->size();
 }
+
+std::string Runner::table_digest() const { return wet_ ? wet_->lookup().slice().metadata().content_digest : ""; }
 
 void Runner::progress(const StageSpec& s, bool force) {
   if (opt.quiet || sc.progress_interval <= 0.0) return;
@@ -168,11 +186,49 @@ std::string Runner::checkpoint_path() const {
 
 void Runner::write_checkpoint(const std::string& path) const { runtime::write_checkpoint(*this, path); }
 
+namespace {
+
+// --set with --resume: the keys that may change (nothing the checkpointed state depends on), and
+// those of stages that have not started yet. Any other key is refused, naming it.
+constexpr const char* kResumeKeys[] = {"integrator.threads", "output.progress_interval", "output.checkpoint_every"};
+
+void check_resume_overrides(const CheckpointHeader& h, const std::vector<std::string>& overrides,
+                            const std::string& path) {
+  if (overrides.empty()) return;
+  const Scene stored = parse_scene(h.scene_text, path, {});
+  const bool in_range = !h.finished_all && h.stage_index >= 0 && h.stage_index < static_cast<int>(stored.stages.size());
+  const int current = in_range ? stored.stages[static_cast<std::size_t>(h.stage_index)].file_index : -1;
+  const std::string allowed = fmt::format(
+      "with --resume only {}, {}, {} and the keys of stages not started yet (stage.N with N > {}{}) may change",
+      kResumeKeys[0], kResumeKeys[1], kResumeKeys[2], current, h.stage_started || current < 0 ? "" : " - 1");
+  for (const std::string& ov : overrides) {
+    const std::string key = ov.substr(0, ov.find('='));
+    bool ok = std::find(std::begin(kResumeKeys), std::end(kResumeKeys), key) != std::end(kResumeKeys);
+    if (!ok && key.rfind("stage.", 0) == 0 && in_range) {
+      const std::string rest = key.substr(6);
+      char* end = nullptr;
+      const long n = std::strtol(rest.c_str(), &end, 10);
+      ok = end != rest.c_str() && *end == '.' && (n > current || (n == current && !h.stage_started));
+    }
+    if (!ok) throw InputError("--set " + key, ov.substr(std::min(ov.size(), key.size() + 1)), allowed);
+  }
+}
+
+}  // namespace
+
 std::unique_ptr<Runner> Runner::from_checkpoint(const std::string& path, const std::vector<std::string>& overrides,
                                                 RunOptions o) {
-  Scene scene = parse_scene(checkpoint_scene_text(path), path, overrides);
+  const CheckpointHeader h = read_checkpoint_header(path);
+  check_resume_overrides(h, overrides, path);
+  Scene scene = parse_scene(h.scene_text, path, overrides);
   scene.positions.clear();  // the particles come from the checkpoint
+  o.base_dir = h.base_dir;
   auto r = std::make_unique<Runner>(std::move(scene), std::move(o));
+  if (r->table_digest() != h.table_digest)
+    throw InputError("material.table", r->sc.table,
+                     fmt::format("content digest {} differs from {} recorded in the checkpoint {}: the table was "
+                                 "replaced since the run started (resume with the table the run used)",
+                                 r->table_digest(), h.table_digest, path));
   read_checkpoint(*r, path);
   if (r->wet_) {
     // the capillary pressure in force at the checkpoint: the last wet stage started so far
@@ -191,7 +247,7 @@ std::unique_ptr<Runner> Runner::from_checkpoint(const std::string& path, const s
     const double d = r->sc.stages[static_cast<std::size_t>(r->st.index)].damping;  // the running stage's damping
     if (std::isfinite(d)) r->eng.par.damping = d;
   }
-  r->csv_header_needed_ = false;
+  r->csv_header_needed_ = r->csv_bytes == 0;
   r->resumed_ = true;
   return r;
 }
@@ -199,8 +255,7 @@ std::unique_ptr<Runner> Runner::from_checkpoint(const std::string& path, const s
 void Runner::write_vtk() { write_vtk_frame(eng, wet_ != nullptr, sc.out_dir, vtk_frame++, frame_times); }
 
 void Runner::export_packing(const std::string& path) const {
-  std::ofstream o(path);
-  if (!o) throw InputError("--export-packing", path, "a writable path");
+  std::ostringstream o;
   o << "# munsat-run packing: line 2 = cell matrix H (row-major, columns = edge vectors, m); then x y z r (m)\n";
   o << fmt::format("{:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", eng.H(0, 0), eng.H(0, 1),
                    eng.H(0, 2), eng.H(1, 0), eng.H(1, 1), eng.H(1, 2), eng.H(2, 0), eng.H(2, 1), eng.H(2, 2));
@@ -212,6 +267,7 @@ void Runner::export_packing(const std::string& path) const {
     const Vec3 x = eng.H * s;
     o << fmt::format("{:.17g} {:.17g} {:.17g} {:.17g}\n", x[0], x[1], x[2], eng.p.r[k]);
   }
+  write_file_atomically(path, o.str());
 }
 
 void Runner::print_stage_end(const StageSpec& s, const Measure& m) {
@@ -259,14 +315,18 @@ int Runner::run() {
   const int threads = opt.threads > 0 ? opt.threads : static_cast<int>(sc.threads);
   if (threads > 0) omp_set_num_threads(threads);
   const char* simd = Engine::simd_variant();  // before any output is opened (a bad MUNSAT_SIMD fails here)
-  if (!sc.out_dir.empty() && sc.out_dir != ".") std::filesystem::create_directories(sc.out_dir);
-  if (!sc.csv.empty()) {
-    const auto mode = resumed_ ? std::ios::app : std::ios::trunc;
-    csv_ = std::make_unique<std::ofstream>(path_join(sc.out_dir, sc.csv), std::ios::out | mode);
-    if (!*csv_) throw InputError("output.csv", path_join(sc.out_dir, sc.csv), "a writable path");
+  {
+    std::error_code ec;
+    if (!sc.out_dir.empty()) std::filesystem::create_directories(sc.out_dir, ec);
+    if (ec) throw InputError("output.dir", sc.out_dir, "a directory that can be created: " + ec.message());
   }
-  if (!sc.hdf5.empty())
+  // A resumed run keeps what the checkpoint's rows were and drops what was written after it.
+  if (!sc.csv.empty())
+    csv_ = std::make_unique<AppendFile>(path_join(sc.out_dir, sc.csv), resumed_ ? static_cast<long long>(csv_bytes) : -1);
+  if (!sc.hdf5.empty()) {
     h5_ = std::make_unique<Hdf5Series>(path_join(sc.out_dir, sc.hdf5), hdf5_columns(wet_ != nullptr), resumed_);
+    if (resumed_) h5_->truncate_to(hdf5_rows);
+  }
   wall0_ = last_progress_ = stage_wall0_ = wall_now();
   step_at_progress_ = stage_step0_ = eng.step;
   const std::string ck = checkpoint_path();
@@ -311,7 +371,13 @@ int Runner::run() {
     }
     if (ended) break;
     control(*s);
+    if (!dt_checked_) {
+      const std::string warning = check_time_step(eng, sc.dt);
+      if (!warning.empty()) std::fprintf(stderr, "munsat-run: %s\n", warning.c_str());
+      dt_checked_ = true;
+    }
     eng.integrate();
+    check_health(eng, eng.want_sums_);  // RunFailure (exit status 3) at the step a blow-up shows
     for (int k = 0; k < 3; ++k) st.eps[k] += -eng.L(k, k) * eng.dt;
     ++st.stage_step;
     if (st.stage_step == 20) stage_wall20_ = wall_now();

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "common/atomic_file.hpp"
 #include "runtime/engine.hpp"
 #include "runtime/hdf5_series.hpp"
 #include "runtime/measure.hpp"
@@ -36,6 +37,7 @@ struct RunOptions {
   // Called with every output row, after the row is written (CSV / HDF5); an exception it throws
   // ends the run.
   std::function<void(const Measure&)> on_row;
+  std::string base_dir;            // directory the scene's relative paths refer to ("": the current one)
 };
 
 struct StageState {
@@ -65,6 +67,10 @@ class Runner {
   std::mt19937_64 rng;
   std::int64_t vtk_frame = 0;
   std::vector<double> frame_times;
+  std::string base_dir;              // absolute; output.dir and material.table are resolved against it
+  std::uint64_t csv_bytes = 0;       // bytes of the CSV time series written so far
+  std::uint64_t hdf5_rows = 0;       // rows of the HDF5 time series written so far
+  std::string table_digest() const;  // content digest of the capillary table ("" dry)
 
   Measure measure();
   void write_checkpoint(const std::string& path) const;  // runtime/checkpoint.hpp
@@ -86,10 +92,11 @@ class Runner {
   void write_row(const Measure& m);    // the files, then opt.on_row
   void write_files(const Measure& m);  // CSV and HDF5 rows
   void progress(const StageSpec& s, bool force);
-  std::unique_ptr<std::ofstream> csv_;
+  std::unique_ptr<AppendFile> csv_;
   std::unique_ptr<Hdf5Series> h5_;
   bool csv_header_needed_ = true;
   bool resumed_ = false;
+  bool dt_checked_ = false;  // the time-step warning is given once
   double wall0_ = 0.0, last_progress_ = 0.0, stage_wall0_ = 0.0;
   std::int64_t stage_step0_ = 0;
   double stage_wall20_ = 0.0;  // wall clock at the stage's 20th step (steady-state timing)

@@ -10,3 +10,9 @@ target_compile_options(munsat_runtime PRIVATE $<$<CONFIG:Release>:-O3> -fno-math
 
 add_executable(munsat-run main.cpp)
 target_link_libraries(munsat-run PRIVATE munsat_runtime)
+
+# Only to measure the health check's cost (bench/faults/health_check_cost.sh): OFF builds without it.
+option(MUNSAT_HEALTH_CHECK "Check the run's health after every step (runtime/health_check.hpp)" ON)
+if(NOT MUNSAT_HEALTH_CHECK)
+  target_compile_definitions(munsat_runtime PRIVATE MUNSAT_NO_HEALTH_CHECK)
+endif()

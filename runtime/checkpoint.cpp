@@ -184,6 +184,13 @@ template <class A, class R> void checkpoint_fields(A& a, R& r) {
   a.pod(r.hdf5_rows);
 }
 
+// A directory path without "." / ".." components or a trailing separator.
+std::filesystem::path normal_dir(const std::filesystem::path& p) {
+  std::filesystem::path q = p.lexically_normal();
+  if (!q.has_filename() && q != q.root_path()) q = q.parent_path();
+  return q;
+}
+
 // The header after magic and version: what --resume needs before building the Runner.
 template <class A, class H> void header_fields(A& a, H& h) {
   a.str(h.scene_text);
@@ -331,7 +338,11 @@ void write_checkpoint(const Runner& r, const std::string& path) {
   w.pod(static_cast<std::uint32_t>(kCheckpointVersion));
   CheckpointHeader h;
   h.scene_text = r.sc.text;
-  h.base_dir = r.base_dir;
+  // Relative to the checkpoint's directory: the same bytes wherever a run directory (with its
+  // checkpoint in it) lies, and a moved run directory still resumes.
+  namespace fs = std::filesystem;
+  const fs::path rel = normal_dir(r.base_dir).lexically_relative(normal_dir(fs::absolute(path).parent_path()));
+  h.base_dir = rel.empty() ? r.base_dir : rel.string();
   h.table_digest = r.table_digest();
   h.stage_index = r.st.index;
   h.stage_started = r.st.started;
@@ -350,6 +361,8 @@ CheckpointHeader read_checkpoint_header(const std::string& path) {
     throw FileFormatError(path, "version", "unsupported checkpoint version " + std::to_string(version));
   CheckpointHeader h;
   header_fields(rd, h);
+  namespace fs = std::filesystem;
+  h.base_dir = normal_dir(fs::absolute(path).parent_path() / h.base_dir).string();
   return h;
 }
 

@@ -37,7 +37,8 @@ inline constexpr unsigned kCheckpointVersion = 2;
 
 struct CheckpointHeader {
   std::string scene_text;    // the scene after its --set overrides
-  std::string base_dir;      // absolute directory relative output and table paths refer to
+  std::string base_dir;      // directory relative output and table paths refer to: stored relative to
+                             // the checkpoint's directory, returned absolute by read_checkpoint_header
   std::string table_digest;  // the capillary table's content digest (wet scenes; "" dry)
   std::int32_t stage_index = 0;
   bool stage_started = false, finished_all = false;

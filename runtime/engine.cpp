@@ -974,7 +974,11 @@ void Engine::integrate() {
         const std::size_t m = i - i0;
         KP[i] = {S[0][i], S[1][i], S[2][i], RR[i]};
         KV[i] = {V[0][i], V[1][i], V[2][i], 0.0, W[0][i], W[1][i], W[2][i], 0.0};
+#ifndef MUNSAT_NO_HEALTH_CHECK
         maxd2 = std::max(maxd2, tl.d2[m] <= kHuge ? tl.d2[m] : kHuge);  // NaN counts as huge: the health check sees it
+#else
+        maxd2 = std::max(maxd2, tl.d2[m]);
+#endif
       }
     }
     }

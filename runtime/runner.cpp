@@ -377,7 +377,9 @@ int Runner::run() {
       dt_checked_ = true;
     }
     eng.integrate();
+#ifndef MUNSAT_NO_HEALTH_CHECK
     check_health(eng, eng.want_sums_);  // RunFailure (exit status 3) at the step a blow-up shows
+#endif
     for (int k = 0; k < 3; ++k) st.eps[k] += -eng.L(k, k) * eng.dt;
     ++st.stage_step;
     if (st.stage_step == 20) stage_wall20_ = wall_now();

@@ -126,7 +126,7 @@ TEST(RunFaults, KillNineAtRandomMomentsThenResumeIsByteIdentical) {
   const fs::path elsewhere = dir() / "elsewhere";
   fs::create_directories(elsewhere);
   int kills = 0;
-  for (int round = 0; round < 3; ++round) {
+  for (int round = 0; round < 10 && (round < 3 || kills < 4); ++round) {
     fs::remove_all(work / "out");
     // Killed once or more, each time resumed from the last checkpoint (from another directory).
     bool done = false;

@@ -20,6 +20,25 @@ void Handle::reset() {
   id_ = -1;
 }
 
+Handle create_memory_file(const std::string& name) {
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
+  if (!fapl.ok() || H5Pset_fapl_core(fapl.get(), 1 << 20, /*backing_store=*/0) < 0)
+    throw std::runtime_error("building " + name + " in memory: cannot set up the HDF5 core driver");
+  Handle f(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()));
+  if (!f.ok()) throw std::runtime_error("building " + name + " in memory: cannot create the file");
+  return f;
+}
+
+std::vector<unsigned char> memory_file_image(hid_t file, const std::string& name) {
+  const auto fail = [&] { throw std::runtime_error("building " + name + " in memory: cannot take the file image"); };
+  if (H5Fflush(file, H5F_SCOPE_GLOBAL) < 0) fail();
+  const ssize_t size = H5Fget_file_image(file, nullptr, 0);
+  if (size <= 0) fail();
+  std::vector<unsigned char> image(static_cast<std::size_t>(size));
+  if (H5Fget_file_image(file, image.data(), image.size()) != size) fail();
+  return image;
+}
+
 void silence_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
 static void write_attribute(hid_t obj, const std::string& name, hid_t type, const void* data) {

@@ -5,6 +5,7 @@
 
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace munsat::h5 {
 
@@ -31,6 +32,12 @@ class Handle {
  private:
   hid_t id_ = -1;
 };
+
+// A new HDF5 file in memory (core driver, no backing store; `name` for messages), and the bytes
+// of such a file once complete: files are built in memory and written with checked writes
+// (common/atomic_file.hpp). Throw std::runtime_error naming `name`.
+Handle create_memory_file(const std::string& name);
+std::vector<unsigned char> memory_file_image(hid_t file, const std::string& name);
 
 // Turns off HDF5's automatic error-stack printing (we report errors ourselves).
 void silence_errors();

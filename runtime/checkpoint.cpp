@@ -98,7 +98,7 @@ struct Reader {
     in >> g;
     if (!in) fail("random number generator state");
   }
-  // Reads the file, checks the magic and the checksum; returns the version.
+  // Reads the file, checks the magic, the checksum and the version; returns the version.
   std::uint32_t open(const std::string& file) {
     path = file;
     std::ifstream in(file, std::ios::binary);
@@ -124,6 +124,8 @@ struct Reader {
     at = 8;
     std::uint32_t version = 0;
     pod(version);
+    if (version != kCheckpointVersion)
+      throw FileFormatError(file, "version", "unsupported checkpoint version " + std::to_string(version));
     return version;
   }
   bool at_end() const { return at == data.size(); }
@@ -356,9 +358,7 @@ void write_checkpoint(const Runner& r, const std::string& path) {
 
 CheckpointHeader read_checkpoint_header(const std::string& path) {
   Reader rd;
-  const std::uint32_t version = rd.open(path);
-  if (version != kCheckpointVersion)
-    throw FileFormatError(path, "version", "unsupported checkpoint version " + std::to_string(version));
+  rd.open(path);
   CheckpointHeader h;
   header_fields(rd, h);
   namespace fs = std::filesystem;
@@ -368,9 +368,7 @@ CheckpointHeader read_checkpoint_header(const std::string& path) {
 
 void read_checkpoint(Runner& r, const std::string& path) {
   Reader rd;
-  const std::uint32_t version = rd.open(path);
-  if (version != kCheckpointVersion)
-    throw FileFormatError(path, "version", "unsupported checkpoint version " + std::to_string(version));
+  rd.open(path);
   CheckpointHeader h;
   header_fields(rd, h);
   checkpoint_fields(rd, r);

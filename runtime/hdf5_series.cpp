@@ -69,11 +69,7 @@ void Hdf5Series::append_row(const std::vector<double>& values) {
 void Hdf5Series::write() const {
   std::vector<unsigned char> image;
   {
-    Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
-    if (!fapl.ok() || H5Pset_fapl_core(fapl.get(), 1 << 16, /*backing_store=*/0) < 0)
-      build_failed(path_, "cannot set up the HDF5 core driver");
-    Handle f(H5Fcreate(path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()));
-    if (!f.ok()) build_failed(path_, "cannot create the file");
+    Handle f = h5::create_memory_file(path_);
     Handle g(H5Gcreate2(f.get(), kGroup, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
     if (!g.ok()) build_failed(path_, "cannot create /timeseries");
     Handle dcpl(H5Pcreate(H5P_DATASET_CREATE));
@@ -86,11 +82,7 @@ void Hdf5Series::write() const {
       if (n > 0 && H5Dwrite(d.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data_[c].data()) < 0)
         build_failed(path_, "cannot write /timeseries/" + columns_[c]);
     }
-    if (H5Fflush(f.get(), H5F_SCOPE_GLOBAL) < 0) build_failed(path_, "flush failed");
-    const ssize_t size = H5Fget_file_image(f.get(), nullptr, 0);
-    if (size <= 0) build_failed(path_, "cannot take the file image");
-    image.resize(static_cast<std::size_t>(size));
-    if (H5Fget_file_image(f.get(), image.data(), image.size()) != size) build_failed(path_, "cannot take the file image");
+    image = h5::memory_file_image(f.get(), path_);
   }
   write_file_atomically(path_, image);
 }

@@ -62,11 +62,7 @@ void write_table(const TableData& t, const std::string& path) {
   const std::string& tmp = path;  // the in-memory file's name (messages only)
   std::vector<unsigned char> image;
   {
-    Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
-    if (!fapl.ok() || H5Pset_fapl_core(fapl.get(), 1 << 20, /*backing_store=*/0) < 0)
-      fail(tmp, "cannot set up the HDF5 core driver");
-    Handle f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()));
-    if (!f.ok()) fail(tmp, "cannot create the file");
+    Handle f = h5::create_memory_file(tmp);
     const hid_t fid = f.get();
     for (const char* g : {"/axes", "/curve", "/bridge"}) {
       Handle grp(H5Gcreate2(fid, g, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
@@ -99,11 +95,7 @@ void write_table(const TableData& t, const std::string& path) {
                     t.bridge[q], ts::kUnits[q]);
     write_dataset(fid, tmp, ts::kBridgeValid, H5T_NATIVE_UINT8, H5T_STD_U8LE, bdims, t.valid, ts::kUnitsValid);
     h5::write_string_attribute(fid, std::string(ts::kAttrContentDigest), table_content_digest(fid));
-    if (H5Fflush(fid, H5F_SCOPE_GLOBAL) < 0) fail(tmp, "flush failed");
-    const ssize_t size = H5Fget_file_image(fid, nullptr, 0);
-    if (size <= 0) fail(tmp, "cannot take the file image");
-    image.resize(static_cast<std::size_t>(size));
-    if (H5Fget_file_image(fid, image.data(), image.size()) != size) fail(tmp, "cannot take the file image");
+    image = h5::memory_file_image(fid, tmp);
   }
   std::vector<unsigned char> bytes = table_file_header(image);
   bytes.insert(bytes.end(), image.begin(), image.end());

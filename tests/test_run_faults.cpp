@@ -7,14 +7,19 @@
 #include <zlib.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "runtime/checkpoint.hpp"
+#include "runtime/runner.hpp"
+#include "runtime/scene.hpp"
 #include "tests/cli_runner.hpp"
 #include "tests/fault_support.hpp"
 #include "tests/wet_test_support.hpp"
@@ -330,4 +335,44 @@ TEST(RunFaults, FullDiskAtEachOutputFailsNamingTheFile) {
   EXPECT_FALSE(fs::exists(last + ".tmp"));
   const CliResult resumed = run_in(cwd, "--resume " + last + " --stop-after 1 --checkpoint " + (cwd / "y.bin").string() + " --quiet");
   EXPECT_EQ(resumed.exit_status, 0) << "the last good checkpoint does not resume: " << resumed.err;
+}
+
+// Checkpoints with a valid checksum but an inconsistent state (written by a buggy build, or
+// crafted): each is refused with exit status 2 naming what is wrong, before anything indexes it.
+TEST(RunFaults, InconsistentCheckpointsAreRefusedNamingTheProblem) {
+  using namespace munsat::runtime;
+  const fs::path cwd = dir() / "inconsistent";
+  fs::create_directories(cwd);
+  const fs::path old = fs::current_path();
+  fs::current_path(cwd);
+  RunOptions opt;
+  opt.quiet = true;
+  opt.stop_after = 60;
+  opt.threads = 1;
+  Runner r(parse_scene(default_scene_text(), "default", {"particles.count=200", "output.csv=\"\""}), opt);
+  r.run();
+  fs::current_path(old);
+  ASSERT_GT(r.eng.pairs.size(), 10u);
+  struct Case {
+    const char* name;
+    std::function<void(Runner&)> spoil;
+    const char* message;
+  } cases[] = {
+      {"pair index", [](Runner& x) { x.eng.pairs.j[3] = 100000; }, "pairs[3]: particle indices ("},
+      {"array length", [](Runner& x) { x.eng.pairs.kn.pop_back(); }, "pairs.kn: length"},
+      {"NaN position", [](Runner& x) { x.eng.p.s[1][7] = std::nan(""); }, "positions.y[7]: value nan is not finite"},
+      {"negative radius", [](Runner& x) { x.eng.p.r[5] = -1e-5; }, "radii[5]: value -1e-05 is not > 0"},
+      {"repeated id", [](Runner& x) { x.eng.p.id[2] = x.eng.p.id[1]; }, "particle ids[2]"},
+  };
+  for (const auto& c : cases) {
+    const Engine saved = r.eng;
+    c.spoil(r);
+    const std::string ck = (cwd / "spoiled.bin").string();
+    write_checkpoint(r, ck);
+    r.eng = saved;
+    const CliResult res = run_in(cwd, "--resume " + ck + " --quiet");
+    EXPECT_EQ(res.exit_status, 2) << c.name << ": " << res.err;
+    EXPECT_NE(res.err.find(c.message), std::string::npos) << c.name << ": " << res.err;
+    EXPECT_NE(res.err.find("inconsistent checkpoint"), std::string::npos) << res.err;
+  }
 }

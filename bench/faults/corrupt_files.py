@@ -4,7 +4,8 @@
 usage: /usr/bin/python3 bench/faults/corrupt_files.py --file GOOD --count 1000 --seed 1 \\
            --out bench/results/NAME.md -- COMMAND ARGS... {}
 
-{} in the command is replaced by the corrupted copy. For each case one byte at a uniformly random
+{} in the command is replaced by the corrupted copy, written beside GOOD (a checkpoint resolves its
+run's relative paths from its own directory). For each case one byte at a uniformly random
 offset is XORed with a random non-zero value. A case is
   refused   exit status 2 and a message on stderr that names the file,
   harmless  exit status 0 and stdout identical to the uncorrupted file's (the corruption did not
@@ -19,7 +20,6 @@ import os
 import random
 import subprocess
 import sys
-import tempfile
 import time
 
 
@@ -41,8 +41,7 @@ def main():
     cmd = a.cmd[1:] if a.cmd and a.cmd[0] == "--" else a.cmd
     good = open(a.file, "rb").read()
     rng = random.Random(a.seed)
-    work = tempfile.mkdtemp(prefix="munsat_corrupt_")
-    bad = os.path.join(work, "corrupt" + os.path.splitext(a.file)[1])
+    bad = os.path.join(os.path.dirname(os.path.abspath(a.file)), "corrupt" + os.path.splitext(a.file)[1])
     with open(bad, "wb") as f:
         f.write(good)
     rc0, out0, err0, _ = run(cmd, bad, a.timeout)
@@ -90,6 +89,7 @@ def main():
         lines += ["Every case was refused with exit status 2 and a message naming the file."]
     with open(a.out, "w") as f:
         f.write("\n".join(lines) + "\n")
+    os.remove(bad)
     print("\n".join(lines))
     sys.exit(1 if counts["CRASH"] or counts["other"] else 0)
 

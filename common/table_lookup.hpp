@@ -88,6 +88,15 @@ struct PairCurve {
     seg = seg > last_seg ? last_seg : seg;
     t = u - seg;
   }
+  // The bridge force (N) at a dimensionless gap: force_scale = 2 pi gamma R2 times F* of the
+  // segment the gap falls in (returned in seg_used). The one force formula of a bridge
+  // (PairBridge and the wet kernel's hot copy use it).
+  static double force_newton_at(const Segment* seg, double gap_star, double rupture_gap, double inv_range,
+                                double x_max, double n_seg, int last_seg, double force_scale, int& seg_used) {
+    double t;
+    locate_segment(gap_star, rupture_gap, inv_range, x_max, n_seg, last_seg, seg_used, t);
+    return force_scale * seg[seg_used].force(t);
+  }
   bool ruptured(double gap_star) const { return gap_star >= rupture_gap; }
   double force_star(double gap_star) const {
     int i;
@@ -188,18 +197,24 @@ class PairBridge {
     PairCurve::locate_segment(gap_star, rupt_star_, inv_range_, x_max_, n_seg_, last_seg_, i, t);
     return seg_[i].force(t);
   }
-  double force_newton(double gap_m) const { return force_scale_ * force_star(gap_m * inv_r2_); }
+  double force_newton(double gap_m) const {
+    int i;
+    return PairCurve::force_newton_at(seg_, gap_m * inv_r2_, rupt_star_, inv_range_, x_max_, n_seg_, last_seg_,
+                                      force_scale_, i);
+  }
   void force_volume(double gap_m, double& force_n, double& volume_m3) const {
     int i;
+    force_n = PairCurve::force_newton_at(seg_, gap_m * inv_r2_, rupt_star_, inv_range_, x_max_, n_seg_, last_seg_,
+                                         force_scale_, i);
     double t;
     PairCurve::locate_segment(gap_m * inv_r2_, rupt_star_, inv_range_, x_max_, n_seg_, last_seg_, i, t);
-    const PairCurve::Segment& sg = seg_[i];
-    force_n = force_scale_ * sg.force(t);
-    volume_m3 = sg.volume(t) * r2_ * r2_ * r2_;
+    volume_m3 = seg_[i].volume(t) * r2_ * r2_ * r2_;
   }
   BridgeProperties properties(double gap_m) const { return keep_->properties(gap_m * inv_r2_); }
   const PairCurve& curve() const { return *keep_; }
   double larger_radius_m() const { return r2_; }
+  double inverse_larger_radius() const { return inv_r2_; }
+  double force_scale() const { return force_scale_; }  // 2 pi gamma R2 (N)
 
  private:
   std::shared_ptr<const PairCurve> keep_;

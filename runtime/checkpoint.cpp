@@ -131,15 +131,17 @@ struct Reader {
   bool at_end() const { return at == data.size(); }
 };
 
-// Per-pair history declared by the contact model's parts (runtime/checkpoint.hpp).
-template <class Model, class A, class P>
-void submodel_history_fields(A& a, P& pairs) {
-  const auto part = [&]<class Part>() {
-    if constexpr (requires { Part::checkpoint_fields(a, pairs); }) Part::checkpoint_fields(a, pairs);
+// Per-pair history declared by the selected contact laws (a static checkpoint_fields(a, pairs);
+// runtime/checkpoint.hpp), after the kernel's common arrays (pair_fields).
+template <class A, class E>
+void submodel_history_fields(A& a, E& e) {
+  const auto part = [&](const auto& law) {
+    using Part = std::decay_t<decltype(law)>;
+    if constexpr (requires { Part::checkpoint_fields(a, e.pairs); }) Part::checkpoint_fields(a, e.pairs);
   };
-  part.template operator()<typename Model::normal_type>();
-  part.template operator()<typename Model::tangential_type>();
-  part.template operator()<typename Model::capillary_type>();
+  e.laws().normal.visit(part);
+  e.laws().tangential.visit(part);
+  e.laws().rolling.visit(part);
 }
 
 // The fields, in file order. P, Q, E, S, R are const when writing.
@@ -158,12 +160,12 @@ template <class A, class Q> void pair_fields(A& a, Q& q) {
 template <class A, class E> void engine_fields(A& a, E& e) {
   particle_fields(a, e.p);
   pair_fields(a, e.pairs);
-  submodel_history_fields<std::remove_cvref_t<decltype(e.model)>>(a, e.pairs);
+  submodel_history_fields(a, e);
   a.mat(e.H); a.mat(e.L); a.mat(e.Href);
   a.pod(e.dt); a.pod(e.time); a.pod(e.step); a.pod(e.n_rebuilds);
   a.flag(e.need_build);
   a.pod(e.max_disp); a.pod(e.unbalanced); a.pod(e.par.tan_phi);
-  a.pod(e.rmax_cache_); a.pod(e.skin_cache_);
+  a.pod(e.list_r_max); a.pod(e.list_skin);
   a.mat(e.sums.sigma); a.mat(e.sums.sigma_n); a.mat(e.sums.sigma_t);
   for (int k = 0; k < 3; ++k) a.pod(e.sums.stiff[k]);
   a.pod(e.sums.sum_fc); a.pod(e.sums.n_contacts);
@@ -289,6 +291,10 @@ void verify_state(const Runner& r, const std::string& path) {
     v.size(q.nprev[d], np, "pairs.previous_normal");
     v.finite(q.fs[d], "pairs.shear_force");
     v.finite(q.nprev[d], "pairs.previous_normal");
+    if (e.rolling()) {  // the rolling law's history
+      v.size(q.rolling[d], np, "pairs.rolling_moment");
+      v.finite(q.rolling[d], "pairs.rolling_moment");
+    }
     for (std::size_t k = 0; k < np; ++k)
       if (!(std::abs(q.shift[d][k]) <= 127.0) || q.shift[d][k] != std::round(q.shift[d][k]))
         v.fail(fmt::format("pairs.shift[{}]", k), fmt::format("value {} is not a small integer", q.shift[d][k]));
@@ -312,8 +318,8 @@ void verify_state(const Runner& r, const std::string& path) {
   v.finite(e.max_disp, "max displacement", 0.0);
   v.finite(e.unbalanced, "unbalanced force", 0.0);
   v.finite(e.par.tan_phi, "friction coefficient", 0.0);
-  v.finite(e.rmax_cache_, "list radius", 0.0);
-  v.finite(e.skin_cache_, "list skin", 0.0);
+  v.finite(e.list_r_max, "list radius", 0.0);
+  v.finite(e.list_skin, "list skin", 0.0);
   v.finite(e.sums.sigma, "stress");
   v.finite(e.sums.sigma_n, "stress");
   v.finite(e.sums.sigma_t, "stress");
@@ -381,7 +387,7 @@ void read_checkpoint(Runner& r, const std::string& path) {
   e.pairs.out.assign(e.pairs.size(), Pairs::Out{});
   e.index_pairs();
   e.invalidate_kinematics();
-  e.model.tangential.tan_phi = e.par.tan_phi;
+  e.set_friction(e.par.tan_phi);
 }
 
 }  // namespace munsat::runtime

@@ -19,11 +19,11 @@
 //
 // Contact sub-models with per-pair history: a sub-model type that declares
 //   template <class A, class P> static void checkpoint_fields(A& a, P& pairs);
-// (P = Pairs or const Pairs) has it called by pair_fields(), after the list's own arrays, for each
-// of the engine model's parts in their order (normal, tangential, capillary); it lists its
-// history arrays with the archive calls above. Nothing else is needed for them to be saved and
-// restored. The shear history of the linear law (Pairs::fs, Pairs::nprev) is part of the list's
-// own arrays.
+// (P = Pairs or const Pairs) has it called after the list's own arrays, for each of the scene's
+// selected laws in their order (normal, tangential, rolling; runtime/contact/laws.hpp); it lists
+// its history arrays with the archive calls above (the "epsd" rolling law: Pairs::rolling).
+// Nothing else is needed for them to be saved and restored. The tangential history (Pairs::fs)
+// and the previous normal (Pairs::nprev), used by every tangential law, are the list's own arrays.
 #include <cstdint>
 #include <string>
 

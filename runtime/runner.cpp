@@ -52,6 +52,7 @@ Runner::Runner(Scene scene, RunOptions o) : sc(std::move(scene)), opt(std::move(
   ep.dt_fixed = sc.dt;
   ep.skin_factor = sc.skin_factor;
   ep.gap = sc.interaction_gap;
+  ep.contact = sc.contact;
   eng.set_params(ep);
   if (!sc.positions.empty()) init_particles();
   if (sc.wet()) init_wet();
@@ -355,7 +356,7 @@ int Runner::run() {
     const bool meas = eng.step % sc.every == 0;
     const bool vtk = sc.vtk_every > 0 && eng.step % sc.vtk_every == 0;
     const bool strain_end = strain_target_reached(*s) || st.stage_step >= s->max_steps;
-    eng.want_sums_ = is_servo(s->type) || meas || strain_end || vtk;
+    eng.want_sums = is_servo(s->type) || meas || strain_end || vtk;
     eng.compute_forces();
     if (meas) write_row(measure());
     if (vtk) write_vtk();
@@ -378,7 +379,7 @@ int Runner::run() {
     }
     eng.integrate();
 #ifndef MUNSAT_NO_HEALTH_CHECK
-    check_health(eng, eng.want_sums_);  // RunFailure (exit status 3) at the step a blow-up shows
+    check_health(eng, eng.want_sums);  // RunFailure (exit status 3) at the step a blow-up shows
 #endif
     for (int k = 0; k < 3; ++k) st.eps[k] += -eng.L(k, k) * eng.dt;
     ++st.stage_step;

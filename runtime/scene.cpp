@@ -9,6 +9,7 @@
 #include <toml++/toml.h>
 
 #include "common/input_error.hpp"
+#include "runtime/contact/laws.hpp"
 
 namespace munsat::runtime {
 
@@ -257,6 +258,21 @@ void read_packing_file(Scene& sc) {
   for (int c = 0; c < 3; ++c) sc.cell_size[c] = sc.cell_matrix[4 * c];
 }
 
+// Reads material.<key>, the name of a law of Set, and the [material] keys that law declares
+// (ParamSpec: default, range, wording), into values; their names are added to allowed.
+template <class Set>
+std::string read_law(Reader& r, const char* key, const std::string& def, MaterialValues& values, std::string& allowed) {
+  const std::string name = r.str(key, def);
+  const int index = Set::index_of(name);
+  if (index < 0) throw InputError(r.key(key), "\"" + name + "\"", "one of " + Set::names_text());
+  for (const ParamSpec& ps : Set::params_of(index)) {
+    if (values.has(ps.key)) continue;  // a key two laws read (poisson)
+    values.set(ps.key, r.num(ps.key, ps.default_value, ps.lo, ps.hi, ps.lo_inclusive, ps.hi_inclusive, ps.allowed));
+    allowed += std::string(", ") + ps.key;
+  }
+  return name;
+}
+
 }  // namespace
 
 Scene parse_scene(const std::string& text, const std::string& source,
@@ -287,12 +303,19 @@ Scene parse_scene(const std::string& text, const std::string& source,
     Reader r(subtable(root, "material"), "material");
     sc.density = r.num("density", sc.density, 0, 1e300, false, true, "> 0 (kg/m3)");
     sc.young = r.num("young", sc.young, 0, 1e300, false, true, "> 0 (Pa)");
-    sc.stiffness_ratio = r.num("stiffness_ratio", sc.stiffness_ratio, 0, 1, true, true, "[0, 1] (k_s/k_n)");
     sc.friction_deg = r.num("friction_deg", sc.friction_deg, 0, 90, true, false, "[0, 90) degrees");
     sc.surface_tension = r.num("surface_tension", sc.surface_tension, 0, 1e300, false, true, "> 0 (N/m)");
     sc.contact_angle = r.num("contact_angle", sc.contact_angle, 0, 90, true, false, "[0, 90) degrees");
     sc.table = r.str("table", sc.table);
-    r.finish("density, young, stiffness_ratio, friction_deg, surface_tension, contact_angle, table");
+    std::string allowed = "density, young, friction_deg, surface_tension, contact_angle, table, normal, tangential, rolling";
+    ContactChoice& c = sc.contact;
+    c.normal = read_law<LawSet<NormalLaws>>(r, "normal", c.normal, c.values, allowed);
+    c.tangential = read_law<LawSet<TangentialLaws>>(r, "tangential", c.tangential, c.values, allowed);
+    c.rolling = read_law<LawSet<RollingLaws>>(r, "rolling", c.rolling, c.values, allowed);
+    c.values.set("young", sc.young);
+    if (c.values.has(LinearTangential::kStiffnessRatio.key))
+      sc.stiffness_ratio = c.values.get(LinearTangential::kStiffnessRatio.key);
+    r.finish(allowed);
   }
   {
     Reader r(subtable(root, "particles"), "particles");

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "runtime/stage_type.hpp"
+#include "runtime/contact/choice.hpp"
 
 namespace munsat::runtime {
 
@@ -45,8 +46,9 @@ struct Scene {
   // [material]
   double density = 2650.0;
   double young = 1e8;
-  double stiffness_ratio = 0.25;
+  double stiffness_ratio = 0.25;  // tangential law "linear" (also in contact.values)
   double friction_deg = 30.0;
+  ContactChoice contact;           // material.normal / tangential / rolling and the keys those laws read
   double surface_tension = 0.073;  // N/m (capillary bridges, wet stages only)
   double contact_angle = 0.0;      // deg
   std::string table;               // capillary table (munsat-tablegen generate); loaded only by wet scenes

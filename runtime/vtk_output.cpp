@@ -26,15 +26,15 @@ void bridge_forces(const Engine& eng, std::vector<Vec3>& per_particle, std::vect
   const Pairs& P = eng.pairs;
   per_particle.assign(eng.p.size(), Vec3::Zero());
   bridges.clear();
-  if (!eng.wet || P.pb.size() != P.size()) return;
+  if (!eng.wet || P.capillary.size() != P.size()) return;
   for (std::size_t k = 0; k < P.size(); ++k) {
     if (!P.bridge[k]) continue;
     const int i = P.i[k], j = P.j[k];
     const Vec3 l = branch_vector(eng, k);
     const double d = l.norm(), gap = d - eng.p.r[i] - eng.p.r[j];
     const bool contact = P.touching[k] != 0;
-    if (!contact && P.pb[k].ruptured(gap)) continue;
-    const double F = contact ? P.fcap0[k] : P.pb[k].force_newton(gap);
+    if (!contact && P.capillary.bridge[k].ruptured(gap)) continue;
+    const double F = contact ? P.capillary.force_at_contact[k] : P.capillary.bridge[k].force_newton(gap);
     const Vec3 on_j = -F / d * l;
     per_particle[static_cast<std::size_t>(j)] += on_j;
     per_particle[static_cast<std::size_t>(i)] -= on_j;

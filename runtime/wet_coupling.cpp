@@ -78,17 +78,11 @@ void WetCoupling::update_range(Engine& eng) {
   for (std::size_t iu = 0; iu < sl.ustar().size(); ++iu)
     for (std::size_t ir = 0; ir < sl.r().size(); ++ir) dmax = std::max(dmax, sl.rupture_gap(iu, ir));
   max_rupture_m_ = 1.01 * dmax * lookup_->scene().radius_max;
-  if (eng.par.gap < max_rupture_m_) {
-    eng.par.gap = max_rupture_m_;
-    eng.need_build = true;
-  }
+  eng.set_capillary_range(max_rupture_m_);
 }
 
 void WetCoupling::attach(Engine& eng) {
-  eng.wet = true;
-  eng.wet_model.capillary.lookup = lookup_.get();
-  eng.wet_model.capillary.form_on_contact = true;
-  eng.pairs.size_wet();
+  eng.attach_capillary(lookup_.get());
   update_range(eng);
 }
 
@@ -99,19 +93,13 @@ void WetCoupling::set_capillary_pressure(Engine& eng, double u_c, const std::str
   } catch (const InputError& e) {
     rethrow_scene(e, table_, uc_key);
   }
-  if (!eng.wet) attach(eng);
-  eng.wet_model.capillary.lookup = lookup_.get();
+  eng.attach_capillary(lookup_.get());
   auto& P = eng.pairs;
-  P.size_wet();
-  const double gamma = lookup_->scene().surface_tension;
   for (std::size_t k = 0; k < P.size(); ++k) {
     if (!P.bridge[k]) continue;
     const double gap = branch_vector(eng, k).norm() - eng.p.r[P.i[k]] - eng.p.r[P.j[k]];
-    P.set_bridge(k, lookup_->pair(eng.p.r[P.i[k]], eng.p.r[P.j[k]]), gamma);
-    if (P.pb[k].ruptured(gap)) {  // drying: beyond the new rupture distance
-      P.clear_bridge(k);
-      P.out[k] = Pairs::Out{};
-    }
+    P.set_bridge(k, lookup_->pair(eng.p.r[P.i[k]], eng.p.r[P.j[k]]));
+    if (P.capillary.bridge[k].ruptured(gap)) P.clear_bridge(k);  // drying: beyond the new rupture distance
   }
   update_range(eng);
 }
@@ -138,7 +126,7 @@ std::int64_t WetCoupling::form_distant(Engine& eng) {
     const double gap = branch_vector(eng, k).norm() - ri - rj;
     PairBridge b = lookup_->pair(ri, rj);
     if (b.ruptured(gap)) continue;
-    P.set_bridge(k, std::move(b), lookup_->scene().surface_tension);
+    P.set_bridge(k, std::move(b));
     ++formed;
   }
   return formed;
@@ -148,7 +136,7 @@ void WetCoupling::restore_bridges(Engine& eng) {
   auto& P = eng.pairs;
   P.size_wet();
   for (std::size_t k = 0; k < P.size(); ++k)
-    if (P.bridge[k]) P.set_bridge(k, lookup_->pair(eng.p.r[P.i[k]], eng.p.r[P.j[k]]), lookup_->scene().surface_tension);
+    if (P.bridge[k]) P.set_bridge(k, lookup_->pair(eng.p.r[P.i[k]], eng.p.r[P.j[k]]));
 }
 
 WetMeasure WetCoupling::measure(const Engine& eng) const {
@@ -171,8 +159,8 @@ WetMeasure WetCoupling::measure(const Engine& eng) const {
     Acc& a = acc[static_cast<std::size_t>(c)];
     const std::size_t k0 = np * c / kMeasureChunks, k1 = np * (c + 1) / kMeasureChunks;
     for (std::size_t k = k0; k < k1; ++k) {
-      if (!P.bridge[k] || k >= P.pb.size()) continue;
-      const PairBridge& b = P.pb[k];
+      if (!P.bridge[k] || k >= P.capillary.size()) continue;
+      const PairBridge& b = P.capillary.bridge[k];
       const Vec3 l = branch_vector(eng, k);
       const double d = l.norm();
       const double ri = eng.p.r[P.i[k]], rj = eng.p.r[P.j[k]];

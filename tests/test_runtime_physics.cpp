@@ -42,7 +42,7 @@ double mass(double r) { return 4.0 / 3.0 * kPi * r * r * r * 2650.0; }
 
 TEST(RuntimePhysics, HeadOnCollisionConservesEnergyAndMatchesContactTime) {
   const double r = 1e-3, v0 = 0.05;
-  const double kn = LinearNormal::stiffness(1e8, r, r);  // = E r
+  const double kn = LinearNormal::stiffness_of(1e8, r, r);  // = E r
   const double mstar = mass(r) / 2.0;
   const double tc = kPi * std::sqrt(mstar / kn);
   const double dt = tc / 2000.0;
@@ -78,7 +78,7 @@ TEST(RuntimePhysics, SlidingStartsExactlyAtCoulombLimit) {
                   0.0, phi, 1e-6);
   const std::size_t j = idx_of(e, 1), i = idx_of(e, 0);
   e.p.w[2][j] = w;
-  const double kn = LinearNormal::stiffness(1e8, r, r);
+  const double kn = LinearNormal::stiffness_of(1e8, r, r);
   const double ks = 0.25 * kn;
   const double fn = kn * delta;
   const double cap = std::tan(phi * kPi / 180.0) * fn;

@@ -95,7 +95,7 @@ TEST(WetPacking, Eq4EqualsEq5WithinLookupBound) {
     ++nb;
     double R2 = 0, gap = 0;
     const BridgeProperties d = direct_bridge(eng, k, wet_test::kUc, R2, gap);
-    const BridgeProperties l = eng.pairs.pb[k].properties(gap);
+    const BridgeProperties l = eng.pairs.capillary.bridge[k].properties(gap);
     const double u = d.ustar, ls = 1.0 / d.r + 1.0 + std::max(gap, 0.0) / R2;
     auto dev = [&](double (*get)(const AxialTensor&), bool closed) {
       double e = std::abs(u * (get(l.mu_Vw) - get(d.mu_Vw))) + std::abs(get(l.mu_Saw) - get(d.mu_Saw));

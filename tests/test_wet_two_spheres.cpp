@@ -54,7 +54,7 @@ struct TwoSpheres {
   }
   const PairBridge* bridge() const {
     for (std::size_t k = 0; k < eng.pairs.size(); ++k)
-      if (eng.pairs.bridge[k]) return &eng.pairs.pb[k];
+      if (eng.pairs.bridge[k]) return &eng.pairs.capillary.bridge[k];
     return nullptr;
   }
 };
@@ -155,7 +155,7 @@ TEST(WetTwoSpheres, OverlapEvaluatedAtContact) {
   t.at_gap(-1e-4 * R1);
   ASSERT_TRUE(t.bridged());
   const double F0 = t.bridge()->force_newton(0.0);
-  const double kn = LinearNormal::stiffness(t.eng.par.young, R1, R2);
+  const double kn = LinearNormal::stiffness_of(t.eng.par.young, R1, R2);
   for (double ov : {1e-6, 1e-4, 1e-3}) {
     const double delta = ov * R1;
     t.at_gap(-delta);
@@ -180,8 +180,8 @@ TEST(WetTwoSpheres, BridgeSurvivesListRebuilds) {
   EXPECT_TRUE(t.bridged());
   EXPECT_EQ(t.fx1(), f0);
   // the neighbour range covers the largest rupture distance of the scene
-  EXPECT_GE(t.eng.par.gap, dr);
-  EXPECT_EQ(t.eng.par.gap, t.wet->max_rupture_gap_m());
+  EXPECT_GE(t.eng.interaction_gap(), dr);
+  EXPECT_EQ(t.eng.interaction_gap(), t.wet->max_rupture_gap_m());
 }
 
 // The kernel's BridgeHot (hot scalars copied out of the PairBridge, for prefetching) evaluates
@@ -191,7 +191,7 @@ TEST(WetTwoSpheres, KernelHotStateEqualsPairBridge) {
   TwoSpheres t(R1, R2, wet_test::kUc);
   t.at_gap(-1e-4 * R1);
   const PairBridge& b = *t.bridge();
-  BridgeHot h = BridgeHot::of(b, wet_test::kGamma);
+  BridgeHot h = BridgeHot::of(b);
   const double dr = b.rupture_gap_m();
   EXPECT_EQ(h.rupture_gap_m, dr);
   for (int k = -5; k <= 1000; ++k) {

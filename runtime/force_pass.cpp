@@ -1,0 +1,33 @@
+#include "runtime/force_pass.hpp"
+
+namespace munsat::runtime {
+
+void ForcePass::run(const ContactLaws& laws, const TableCapillary* capillary, bool want_sums, Particles& p,
+                    Pairs& pairs, const CellMotion& cell, KinematicsSnapshot& kin, Sums& sums, double& unbalanced) {
+  // orthogonal cell and diagonal velocity gradient: the kernel skips the zero products
+  const Mat3& H = cell.H;
+  const Mat3& L = cell.L;
+  const bool diag = H(0, 1) == 0.0 && H(0, 2) == 0.0 && H(1, 0) == 0.0 && H(1, 2) == 0.0 && H(2, 0) == 0.0 &&
+                    H(2, 1) == 0.0 && L(0, 1) == 0.0 && L(0, 2) == 0.0 && L(1, 0) == 0.0 && L(1, 2) == 0.0 &&
+                    L(2, 0) == 0.0 && L(2, 1) == 0.0;
+  if (capillary) run_wet(laws, *capillary, want_sums, diag, p, pairs, cell, kin, sums, unbalanced);
+  else run_dry(laws, want_sums, diag, p, pairs, cell, kin, sums, unbalanced);
+}
+
+void ForcePass::materialize(Particles& p, const Pairs& pairs) {
+  if (forces_at != ForcesAt::kLoadsWithoutBoundary) return;
+  const std::size_t n = p.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    SphereLoad A = loads[i];
+    for (std::int32_t e = pairs.boff[i]; e < pairs.boff[i + 1]; ++e) {
+      const Pairs::BoundaryOut& o = pairs.bout[static_cast<std::size_t>(e)];
+      A.fx += o.fx; A.fy += o.fy; A.fz += o.fz;
+      A.tx -= o.tx; A.ty -= o.ty; A.tz -= o.tz;
+    }
+    p.f[0][i] = A.fx; p.f[1][i] = A.fy; p.f[2][i] = A.fz;
+    p.t[0][i] = A.tx; p.t[1][i] = A.ty; p.t[2][i] = A.tz;
+  }
+  forces_at = ForcesAt::kParticles;
+}
+
+}  // namespace munsat::runtime

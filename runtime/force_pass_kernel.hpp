@@ -199,20 +199,25 @@ struct BlockFlush {
   void gather(Block& blk, int cnt) const {
     const double* __restrict fsx = pairs.fs[0].data(); const double* __restrict fsy = pairs.fs[1].data();
     const double* __restrict fsz = pairs.fs[2].data();
+    const double* __restrict kn = pairs.kn.data();
+    const double* __restrict npx = pairs.nprev[0].data(); const double* __restrict npy = pairs.nprev[1].data();
+    const double* __restrict npz = pairs.nprev[2].data();
+    [[maybe_unused]] const double* __restrict fcap = pairs.capillary.force_at_contact.data();
+    const PackedVelocity* __restrict V = vel;
     for (int m = 0; m < cnt; ++m) {
       const std::size_t k = static_cast<std::size_t>(blk.k[m]);
-      const PackedVelocity& Vi = vel[blk.i[m]];
-      const PackedVelocity& Vj = vel[blk.j[m]];
+      const PackedVelocity& Vi = V[blk.i[m]];
+      const PackedVelocity& Vj = V[blk.j[m]];
       const double ri = blk.ri[m], rj = blk.rj[m];
       blk.dvx[m] = Vj.vx - Vi.vx; blk.dvy[m] = Vj.vy - Vi.vy; blk.dvz[m] = Vj.vz - Vi.vz;
       blk.swx[m] = Vi.wx + Vj.wx; blk.swy[m] = Vi.wy + Vj.wy; blk.swz[m] = Vi.wz + Vj.wz;
       blk.ox[m] = ri * Vi.wx + rj * Vj.wx; blk.oy[m] = ri * Vi.wy + rj * Vj.wy; blk.oz[m] = ri * Vi.wz + rj * Vj.wz;
-      blk.kn[m] = pairs.kn[k];
+      blk.kn[m] = kn[k];
       // tangential history; a new contact has none (the rotation of +0 is +0)
       const bool was = blk.was[m] != 0;
       blk.Fx[m] = select(was, fsx[k], 0.0); blk.Fy[m] = select(was, fsy[k], 0.0); blk.Fz[m] = select(was, fsz[k], 0.0);
-      blk.npx[m] = pairs.nprev[0][k]; blk.npy[m] = pairs.nprev[1][k]; blk.npz[m] = pairs.nprev[2][k];
-      if constexpr (kWet) blk.fcap[m] = pairs.capillary.force_at_contact[k];
+      blk.npx[m] = npx[k]; blk.npy[m] = npy[k]; blk.npz[m] = npz[k];
+      if constexpr (kWet) blk.fcap[m] = fcap[k];
       else blk.fcap[m] = 0.0;
       if constexpr (kRolling) {
         blk.dwx[m] = Vi.wx - Vj.wx; blk.dwy[m] = Vi.wy - Vj.wy; blk.dwz[m] = Vi.wz - Vj.wz;
@@ -358,6 +363,16 @@ struct PairPass {
     const std::int32_t* __restrict ioff = pairs.ioff.data();
     const Pairs::PartnerImage* __restrict partner = pairs.partner.data();
     std::uint8_t* __restrict touch = pairs.touching.data();
+    // (locals: the byte stores into the block may alias anything reached through `pairs`)
+    [[maybe_unused]] const std::uint8_t* __restrict bridge = pairs.bridge.data();
+    [[maybe_unused]] const BridgeHot* __restrict hot = pairs.capillary.hot.data();
+    [[maybe_unused]] bool form_on_contact = false;
+    [[maybe_unused]] const munsat::SceneLookup* lookup = nullptr;
+    if constexpr (kWet) {
+      form_on_contact = model.capillary.form_on_contact;
+      lookup = model.capillary.lookup;
+    }
+    int cnt = w.cnt;
     for (std::size_t i = a0; i < a1; ++i) {
       const PackedPosition Pi = pos[i];
       const std::size_t kb = static_cast<std::size_t>(ioff[i]), ke = static_cast<std::size_t>(ioff[i + 1]);
@@ -378,7 +393,7 @@ struct PairPass {
         // data-dependent branch on touching / not touching
         const bool tnow = d2 < rs * rs;
         const std::uint8_t was = touch[k];
-        const int m = w.cnt;
+        const int m = cnt;
         blk.k[m] = static_cast<std::int32_t>(k); blk.i[m] = static_cast<std::int32_t>(i); blk.j[m] = j;
         blk.kind[m] = 0; blk.was[m] = was;
         blk.lx[m] = lx; blk.ly[m] = ly; blk.lz[m] = lz; blk.d2[m] = d2; blk.rs[m] = rs;
@@ -390,21 +405,30 @@ struct PairPass {
         if constexpr (kWet) {
           // one small integer, so that no branch depends on the touching test alone (2 touching
           // without a bridge: form one; 1 a bridge at a gap; 0 and 3 need nothing here)
-          const int code = 2 * static_cast<int>(tnow) + static_cast<int>(pairs.bridge[k] != 0);
-          if (code == 2 && model.capillary.form_on_contact) pairs.set_bridge(k, model.capillary.lookup->pair(ri, rj));
+          const int code = 2 * static_cast<int>(tnow) + static_cast<int>(bridge[k] != 0);
+          if (code == 2 && form_on_contact) pairs.set_bridge(k, lookup->pair(ri, rj));
           if (code == 1) {
             // a bridge at a gap: evaluated at the block's flush (rupture test and force), by
             // which time its hot state, prefetched now, has arrived
-            __builtin_prefetch(&pairs.capillary.hot[k]);  // one cache line (BridgeHot is 64 bytes, aligned)
+            __builtin_prefetch(&hot[k]);  // one cache line (BridgeHot is 64 bytes, aligned)
             blk.kind[m] = 1;
-            if (++w.cnt == force_pass_detail::kBlock) flush.template operator()<Diag>(blk, w, bc);
+            if (++cnt == force_pass_detail::kBlock) {
+              w.cnt = cnt;
+              flush.template operator()<Diag>(blk, w, bc);
+              cnt = 0;
+            }
             continue;
           }
         }
-        w.cnt += static_cast<int>(tnow);
-        if (w.cnt == force_pass_detail::kBlock) flush.template operator()<Diag>(blk, w, bc);
+        cnt += static_cast<int>(tnow);
+        if (cnt == force_pass_detail::kBlock) {
+          w.cnt = cnt;
+          flush.template operator()<Diag>(blk, w, bc);
+          cnt = 0;
+        }
       }
     }
+    w.cnt = cnt;
   }
 
   void contact_lost(std::size_t k) const {

@@ -1,9 +1,9 @@
 #pragma once
-// Wet coupling (issue 5): the capillary table of a wet scene, the bridges' life cycle outside the
+// Wet coupling: the capillary table of a wet scene, the bridges' life cycle outside the
 // hot loop (u_c changes, createDistantMeniscii-style formation, resume) and the muUNSAT stress
 // measurements of Eqs. 2-5 and 10, summed on output steps only.
 //
-// Sign convention: compression positive, as sigma_cont in runtime/engine.cpp, i.e.
+// Sign convention: compression positive, as sigma_cont in runtime/force_pass.hpp, i.e.
 // sigma = (1/V) sum f (x) l with f the force ON j BY i and l = x_j - x_i. A bridge pulls j towards
 // i, f_cap = -F n, so its Eq. 5 term -(F |l| / V) n (x) n is negative (tensile): the mean of
 // sigma_cap is negative, as Bishop's -u_c S_r delta is for a suction u_c > 0. Eq. 4 is

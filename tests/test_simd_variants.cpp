@@ -1,4 +1,4 @@
-// The SIMD variants of the contact-law block and the integrator (runtime/engine.cpp: baseline
+// The SIMD variants of the contact-law block and the integrator (runtime/force_pass_kernel.hpp, runtime/integrator.cpp: baseline
 // SSE2, SSE4.2, AVX2, chosen at run time; MUNSAT_SIMD caps the choice) must give bitwise the same
 // run: the same scene through munsat-run with each variant, dry stages then wet ones, compared
 // byte for byte (time series and checkpoint).

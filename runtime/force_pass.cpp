@@ -18,12 +18,7 @@ void ForcePass::materialize(Particles& p, const Pairs& pairs) {
   if (forces_at != ForcesAt::kLoadsWithoutBoundary) return;
   const std::size_t n = p.size();
   for (std::size_t i = 0; i < n; ++i) {
-    SphereLoad A = loads[i];
-    for (std::int32_t e = pairs.boff[i]; e < pairs.boff[i + 1]; ++e) {
-      const Pairs::BoundaryOut& o = pairs.bout[static_cast<std::size_t>(e)];
-      A.fx += o.fx; A.fy += o.fy; A.fz += o.fz;
-      A.tx -= o.tx; A.ty -= o.ty; A.tz -= o.tz;
-    }
+    const SphereLoad A = with_boundary_pairs(loads[i], i, pairs);
     p.f[0][i] = A.fx; p.f[1][i] = A.fy; p.f[2][i] = A.fz;
     p.t[0][i] = A.tx; p.t[1][i] = A.ty; p.t[2][i] = A.tz;
   }

@@ -45,6 +45,16 @@ struct KinematicsSnapshot {
 // A sphere's force and torque total, one cache line.
 struct alignas(64) SphereLoad { double fx, fy, fz, tx, ty, tz, pad0, pad1; };
 
+// Sphere i's load with its boundary pairs' contributions added, in their CSR order.
+inline SphereLoad with_boundary_pairs(SphereLoad A, std::size_t i, const Pairs& pairs) {
+  for (std::int32_t e = pairs.boff[i]; e < pairs.boff[i + 1]; ++e) {
+    const Pairs::BoundaryOut& o = pairs.bout[static_cast<std::size_t>(e)];
+    A.fx += o.fx; A.fy += o.fy; A.fz += o.fz;
+    A.tx -= o.tx; A.ty -= o.ty; A.tz -= o.tz;
+  }
+  return A;
+}
+
 // Where the last force pass left the per-sphere totals.
 enum class ForcesAt {
   kParticles,            // in Particles::f / t

@@ -445,12 +445,7 @@ inline double add_boundary_pairs(std::size_t a0, std::size_t a1, const Pairs& pa
                                  Particles& p) {
   double u = 0.0;
   for (std::size_t i = a0; i < a1; ++i) {
-    SphereLoad A = loads[i];
-    for (std::int32_t e = pairs.boff[i]; e < pairs.boff[i + 1]; ++e) {
-      const Pairs::BoundaryOut& o = pairs.bout[static_cast<std::size_t>(e)];
-      A.fx += o.fx; A.fy += o.fy; A.fz += o.fz;
-      A.tx -= o.tx; A.ty -= o.ty; A.tz -= o.tz;
-    }
+    const SphereLoad A = with_boundary_pairs(loads[i], i, pairs);
     loads[i] = A;
     p.f[0][i] = A.fx; p.f[1][i] = A.fy; p.f[2][i] = A.fz;
     p.t[0][i] = A.tx; p.t[1][i] = A.ty; p.t[2][i] = A.tz;

@@ -106,13 +106,7 @@ void load_tile(Tile& tl, std::size_t i0, std::size_t i1, ForcesAt at, const Part
       for (int d = 0; d < 3; ++d) { tl.f[d][m] = p.f[d][i]; tl.t[d][m] = p.t[d][i]; }
       continue;
     }
-    SphereLoad A = loads[i];
-    if (at == ForcesAt::kLoadsWithoutBoundary)
-      for (std::int32_t e = pairs.boff[i]; e < pairs.boff[i + 1]; ++e) {
-        const Pairs::BoundaryOut& o = pairs.bout[static_cast<std::size_t>(e)];
-        A.fx += o.fx; A.fy += o.fy; A.fz += o.fz;
-        A.tx -= o.tx; A.ty -= o.ty; A.tz -= o.tz;
-      }
+    const SphereLoad A = at == ForcesAt::kLoadsWithoutBoundary ? with_boundary_pairs(loads[i], i, pairs) : loads[i];
     tl.f[0][m] = A.fx; tl.f[1][m] = A.fy; tl.f[2][m] = A.fz;
     tl.t[0][m] = A.tx; tl.t[1][m] = A.ty; tl.t[2][m] = A.tz;
   }

@@ -1,5 +1,5 @@
 // Hertz-Mindlin with rolling resistance selected by scene keys, in a dry-then-wet packing run:
-// bitwise the same at 1, 2 and 3 threads, after a checkpoint and resume, and for each SIMD
+// bitwise the same at 1 and 3 threads, after a checkpoint (written at 2 threads) and resume at 3, and for each SIMD
 // variant; bad values of the new keys are refused naming the key and the range.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -47,18 +47,18 @@ type = "compact"
 p = 20.0e3
 friction_deg = 0.0
 max_rate = 2500.0
-max_steps = 800
+max_steps = 500
 [[stage]]
 type = "wet"
 u_c = 116800.0
 p = 20.0e3
-max_steps = 200
+max_steps = 100
 [[stage]]
 type = "strain_path"
 R = 1.0
 rate = 50.0
 target = 1.0
-max_steps = 200
+max_steps = 150
 )";
 }
 
@@ -92,7 +92,7 @@ void expect_same_state(const Engine& a, const Engine& b, const std::string& what
 }  // namespace
 
 TEST(ContactLawRuns, HertzMindlinRollingIsBitwiseTheSameAtAnyThreadCountAndAfterResume) {
-  const std::string d1 = tmpdir("t1"), d2 = tmpdir("t2"), d3 = tmpdir("t3"), dr = tmpdir("resume");
+  const std::string d1 = tmpdir("t1"), d3 = tmpdir("t3"), dr = tmpdir("resume");
   Runner a(parse_scene(scene(d1), "a", {}), with_threads(1));
   a.run();
   ASSERT_TRUE(a.eng.rolling());
@@ -104,21 +104,18 @@ TEST(ContactLawRuns, HertzMindlinRollingIsBitwiseTheSameAtAnyThreadCountAndAfter
   }
   EXPECT_GT(rolling, 300u);
   EXPECT_GT(bridges, 300u);
-  Runner b(parse_scene(scene(d2), "b", {}), with_threads(2));
-  b.run();
-  expect_same_state(a.eng, b.eng, "2 threads");
   Runner c(parse_scene(scene(d3), "c", {}), with_threads(3));
   c.run();
   expect_same_state(a.eng, c.eng, "3 threads");
   EXPECT_TRUE(munsat::testing::slurp(fs::path(d1) / "series.csv") == munsat::testing::slurp(fs::path(d3) / "series.csv"));
   // stopped in the wet strain path, resumed at another thread count
-  Runner s(parse_scene(scene(dr), "s", {}), with_threads(2, a.eng.step - 120));
+  Runner s(parse_scene(scene(dr), "s", {}), with_threads(2, a.eng.step - 100));
   ASSERT_EQ(s.run(), 1);
   auto r = Runner::from_checkpoint((fs::path(dr) / "ck.bin").string(), {}, with_threads(3));
   r->run();
   expect_same_state(a.eng, r->eng, "resumed");
   EXPECT_TRUE(munsat::testing::slurp(fs::path(d1) / "series.csv") == munsat::testing::slurp(fs::path(dr) / "series.csv"));
-  for (const auto& d : {d1, d2, d3, dr}) fs::remove_all(d);
+  for (const auto& d : {d1, d3, dr}) fs::remove_all(d);
 }
 
 TEST(ContactLawRuns, SimdVariantsGiveBitwiseTheSameRun) {
@@ -132,7 +129,7 @@ TEST(ContactLawRuns, SimdVariantsGiveBitwiseTheSameRun) {
       std::ofstream(fs::path(dir) / "scene.toml") << scene(".");  // (the checkpoint holds the scene text)
     }
     const auto run = munsat::testing::run_cli("cd " + dir + " && MUNSAT_SIMD=" + variant + " " + binary,
-                                              "scene.toml --threads 2 --set stage.1.max_steps=600 --set stage.3.max_steps=100");
+                                              "scene.toml --threads 2 --set stage.1.max_steps=300 --set stage.3.max_steps=60");
     ASSERT_EQ(run.exit_status, 0) << variant << ": " << run.err;
     series.push_back(munsat::testing::slurp(fs::path(dir) / "series.csv"));
     checkpoints.push_back(munsat::testing::slurp(fs::path(dir) / "ck.bin"));

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "runtime/contact/parameters.hpp"
+#include "runtime/contact/select.hpp"
 
 namespace munsat::runtime {
 
@@ -31,9 +32,9 @@ struct HertzNormal {
   double pair_coefficient(double ri, double rj) const {
     return 4.0 / 3.0 * effective_modulus * std::sqrt(effective_radius(ri, rj));
   }
-  static double force(double coefficient, double delta) { return coefficient * delta * std::sqrt(delta); }
+  MUNSAT_ALWAYS_INLINE static double force(double coefficient, double delta) { return coefficient * delta * std::sqrt(delta); }
   // dF_n/d delta = 3/2 coefficient sqrt(delta) = 2 E* a
-  static double stiffness(double coefficient, double delta) { return 1.5 * coefficient * std::sqrt(delta); }
+  MUNSAT_ALWAYS_INLINE static double stiffness(double coefficient, double delta) { return 1.5 * coefficient * std::sqrt(delta); }
   double critical_stiffness(double r_max) const {
     return stiffness(pair_coefficient(r_max, r_max), dt_overlap * effective_radius(r_max, r_max));
   }

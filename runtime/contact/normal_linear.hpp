@@ -4,6 +4,7 @@
 #include <array>
 
 #include "runtime/contact/parameters.hpp"
+#include "runtime/contact/select.hpp"
 
 namespace munsat::runtime {
 
@@ -19,9 +20,9 @@ struct LinearNormal {
   // k_n (N/m), the per-pair coefficient the neighbour list stores (Pairs::kn)
   static double stiffness_of(double young, double ri, double rj) { return 2.0 * young * ri * rj / (ri + rj); }
   double pair_coefficient(double ri, double rj) const { return stiffness_of(young, ri, rj); }
-  static double force(double kn, double delta) { return kn * delta; }
+  MUNSAT_ALWAYS_INLINE static double force(double kn, double delta) { return kn * delta; }
   // dF_n/d delta
-  static double stiffness(double kn, double /*delta*/) { return kn; }
+  MUNSAT_ALWAYS_INLINE static double stiffness(double kn, double /*delta*/) { return kn; }
   // the largest stiffness a pair of the scene can have (critical time step): two spheres of r_max
   double critical_stiffness(double r_max) const { return stiffness_of(young, r_max, r_max); }
 };

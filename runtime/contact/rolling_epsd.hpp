@@ -32,7 +32,7 @@ struct EpsdRolling {
   double spring_stiffness(double kn, double r_roll) const { return 2.25 * mu_r * mu_r * r_roll * r_roll * kn; }
   // Updates the moment m on i from the relative angular velocity w = w_i - w_j (rad/s), the unit
   // normal n, the normal force fn and the normal stiffness kn; true when the moment is at its cap.
-  bool update(double kn, double r_roll, double wx, double wy, double wz, double nx, double ny, double nz,
+  MUNSAT_ALWAYS_INLINE bool update(double kn, double r_roll, double wx, double wy, double wz, double nx, double ny, double nz,
               double dt, double fn, double& mx, double& my, double& mz) const {
     const double wn = wx * nx + wy * ny + wz * nz;
     const double kr_dt = spring_stiffness(kn, r_roll) * dt;

@@ -27,7 +27,7 @@ struct LinearTangential {
 
   // Updates the history h (= F_s) and returns the shear force in f; true when sliding (the Coulomb
   // cap was active). Branch-free: the kernel runs it over blocks of contacts in SIMD lanes.
-  bool update(double kn, double vtx, double vty, double vtz, double dt, double fn, double& hx, double& hy,
+  MUNSAT_ALWAYS_INLINE bool update(double kn, double vtx, double vty, double vtz, double dt, double fn, double& hx, double& hy,
               double& hz, double& fx, double& fy, double& fz) const {
     const double ks = ratio * kn;
     hx -= ks * vtx * dt;

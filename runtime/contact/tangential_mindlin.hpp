@@ -31,7 +31,7 @@ struct MindlinTangential {
   }
 
   // Updates the history xi and returns the shear force on j in f; true when sliding.
-  bool update(double kn, double vtx, double vty, double vtz, double dt, double fn, double& hx, double& hy,
+  MUNSAT_ALWAYS_INLINE bool update(double kn, double vtx, double vty, double vtz, double dt, double fn, double& hx, double& hy,
               double& hz, double& fx, double& fy, double& fz) const {
     const double kt = kappa * kn;
     hx += vtx * dt;

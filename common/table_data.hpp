@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "common/table_certificate.hpp"
 #include "common/table_schema.hpp"
 
 namespace munsat {
@@ -34,6 +35,7 @@ struct TableData {
   std::vector<std::int32_t> status;            // [n_u, n_t, n_r] (table_schema::CurveStatus)
   std::array<std::vector<double>, table_schema::kNumQuantities> bridge;  // [n_u, n_t, n_r, n_gap]
   std::vector<std::uint8_t> valid;             // [n_u, n_t, n_r, n_gap]
+  TableCertificate cert;                       // of the whole table (not of a block)
 
   std::size_t n_u() const { return ustar.size(); }
   std::size_t n_t() const { return theta_deg.size(); }

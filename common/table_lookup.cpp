@@ -105,8 +105,14 @@ IndexBox needed_box(const TableData& h, const SliceRequest& req) {
 
 struct SliceBuilder {
   // `blk` holds exactly the theta stencil and the u*, r index ranges of the request.
-  static std::shared_ptr<const TableSlice> build(const TableData& blk, const SliceRequest& req) {
+  static std::shared_ptr<const TableSlice> build(const TableData& blk, const SliceRequest& req, const TableData& whole,
+                                                 const IndexBox& box) {
     std::shared_ptr<TableSlice> sl(new TableSlice());
+    if (whole.cert.present) {
+      sl->certified_ = true;
+      sl->certified_error_ = whole.cert.bound_in(whole.n_u(), whole.n_t(), whole.n_r(), box.iu0, box.nu, box.it0, box.nt,
+                                                 box.ir0, box.nr);
+    }
     sl->req_ = req;
     sl->meta_ = blk.meta;
     sl->ustar_ = blk.ustar;
@@ -171,7 +177,7 @@ struct SliceBuilder {
 std::shared_ptr<const TableSlice> TableSlice::load(const TableFile& file, const SliceRequest& req) {
   const IndexBox b = needed_box(file.header(), req);
   const TableData blk = file.read_block(b.iu0, b.nu, b.it0, b.nt, b.ir0, b.nr);
-  return SliceBuilder::build(blk, req);
+  return SliceBuilder::build(blk, req, file.header(), b);
 }
 
 std::shared_ptr<const TableSlice> TableSlice::load(const std::string& path, const SliceRequest& req) {
@@ -181,7 +187,7 @@ std::shared_ptr<const TableSlice> TableSlice::load(const std::string& path, cons
 
 std::shared_ptr<const TableSlice> TableSlice::from_data(const TableData& t, const SliceRequest& req) {
   const IndexBox b = needed_box(t, req);
-  return SliceBuilder::build(extract_block(t, b), req);
+  return SliceBuilder::build(extract_block(t, b), req, t, b);
 }
 
 std::shared_ptr<const PairCurve> TableSlice::curve(double r, double ustar) const {

@@ -150,9 +150,15 @@ class TableSlice : public std::enable_shared_from_this<TableSlice> {
   double rupture_gap(std::size_t iu, std::size_t ir) const { return std::exp(rupture_[iu * r_.size() + ir]); }
   double min_gap(std::size_t iu, std::size_t ir) const { return min_gap_[iu * r_.size() + ir]; }
   const TableMetadata& metadata() const { return meta_; }
+  // The certified error (TableCertificate::bound_in) of the part of the table this slice reads;
+  // false when the table has no certificate.
+  bool certified() const { return certified_; }
+  const TableCertificate::PerQuantity& certified_error() const { return certified_error_; }
 
  private:
   TableSlice() = default;
+  bool certified_ = false;
+  TableCertificate::PerQuantity certified_error_{};
   SliceRequest req_;
   TableMetadata meta_;
   std::vector<double> ustar_, r_, log_u_, log_r_;

@@ -187,11 +187,54 @@ TableFile::TableFile(const std::string& path) : path_(path) {
     for (std::size_t q = 0; q < ts::kNumQuantities; ++q)
       check_meta("/bridge/" + std::string(ts::kBridgeQuantities[q]), bshape, ts::kUnits[q]);
     check_meta(ts::kBridgeValid, bshape, ts::kUnitsValid);
+    if (H5Lexists(fid, std::string(ts::kCertificateGroup).c_str(), H5P_DEFAULT) > 0) read_certificate(&rd);
   } catch (...) {
     H5Fclose(fid);
     file_id_ = -1;
     throw;
   }
+}
+
+void TableFile::read_certificate(const void* reader) {
+  namespace cf = certificate;
+  const Reader& rd = *static_cast<const Reader*>(reader);
+  TableCertificate& c = header_.cert;
+  const std::string g(ts::kCertificateGroup);
+  auto whole = [&](const std::string& name, const std::vector<hsize_t>& shp, std::vector<double>& out) {
+    rd.read<double>(name, H5T_NATIVE_DOUBLE, H5T_FLOAT, "1", shp, std::vector<hsize_t>(shp.size(), 0), shp, out);
+    rd.check_finite(name, out);
+    for (std::size_t i = 0; i < out.size(); ++i)
+      if (out[i] < 0) rd.fail(name, fmt::format("negative error {} at element {}", out[i], i));
+  };
+  const hsize_t na = cf::kNumAxes, nq = cf::kNumQuantities;
+  std::vector<double> worst, rms, points;
+  whole(g + "/worst", {na, nq}, worst);
+  whole(g + "/rms", {na, nq}, rms);
+  whole(g + "/points", {na}, points);
+  for (std::size_t a = 0; a < na; ++a) {
+    c.points[a] = points[a];
+    for (std::size_t q = 0; q < nq; ++q) c.worst[a][q] = worst[a * nq + q], c.rms[a][q] = rms[a * nq + q];
+  }
+  const auto dims = ts::certificate_cell_dims(header_.n_u(), header_.n_t(), header_.n_r());
+  for (std::size_t a = 0; a < na; ++a)
+    whole(g + "/cells_" + std::string(cf::kAxisNames[a]), std::vector<hsize_t>(dims[a].begin(), dims[a].end()), c.cells[a]);
+  Handle grp(H5Gopen2(rd.fid, g.c_str(), H5P_DEFAULT));
+  if (!grp.ok()) rd.fail(g, "cannot be opened as a group");
+  h5::read_string_attribute(grp.get(), "scheme", c.scheme);
+  h5::read_double_attribute(grp.get(), "tolerance", c.tolerance);
+  std::string names;
+  if (h5::read_string_attribute(grp.get(), "tolerance_quantities", names) && !names.empty()) {
+    std::size_t pos = 0;
+    while (pos <= names.size()) {
+      const std::size_t e = std::min(names.find(',', pos), names.size());
+      c.tolerance_quantities.push_back(names.substr(pos, e - pos));
+      pos = e + 1;
+    }
+  }
+  int converged = 1;
+  h5::read_int_attribute(grp.get(), "converged", converged);
+  c.converged = converged != 0;
+  c.present = true;
 }
 
 TableFile::~TableFile() {
@@ -206,6 +249,7 @@ TableData TableFile::read_block(std::size_t iu0, std::size_t nu, std::size_t it0
   Reader rd{path_, static_cast<hid_t>(file_id_)};
   TableData b;
   b.meta = h.meta;
+  if (iu0 == 0 && it0 == 0 && ir0 == 0 && nu == h.n_u() && nt == h.n_t() && nr == h.n_r()) b.cert = h.cert;
   b.ustar.assign(h.ustar.begin() + long(iu0), h.ustar.begin() + long(iu0 + nu));
   b.theta_deg.assign(h.theta_deg.begin() + long(it0), h.theta_deg.begin() + long(it0 + nt));
   b.r.assign(h.r.begin() + long(ir0), h.r.begin() + long(ir0 + nr));

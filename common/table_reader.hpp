@@ -29,6 +29,7 @@ class TableFile {
   TableData read_all() const;
 
  private:
+  void read_certificate(const void* reader);  // the optional /certificate group into header_.cert
   std::string path_;
   long long file_id_ = -1;  // hid_t
   TableData header_;

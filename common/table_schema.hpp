@@ -18,6 +18,8 @@
 #include <cstddef>
 #include <string_view>
 
+#include "common/table_certificate.hpp"
+
 namespace munsat::table_schema {
 
 inline constexpr int kSchemaVersion = 1;
@@ -87,6 +89,19 @@ inline constexpr std::string_view kUnitsValid = "1";
 // dforce_ds, dvolume_ds: derivatives along the s axis above (finite at the fold), for Hermite lookup.
 // "valid" (uint8, same shape): 1 where the bridge was solved; a 0 point is never used by the lookup.
 inline constexpr std::string_view kBridgeValid = "/bridge/valid";
+
+// Optional group /certificate: the interpolation error the table leaves (table_certificate.hpp).
+inline constexpr std::string_view kCertificateGroup = "/certificate";
+inline constexpr std::string_view kCertificateMeasureText =
+    "lookup (cubic) vs direct solve at check points off the nodes of one axis, on the nodes of the others: "
+    "|lookup - direct| / |direct| (mu_Gamma: / (2 pi F* (1/r + 1 + d*))); the table's certified error of a "
+    "quantity is the sum over the axes of their worst (bound)";
+// Shapes of /certificate/cells_<axis>: theta, ustar, r, gap (quantity last).
+inline std::array<std::array<std::size_t, 4>, 4> certificate_cell_dims(std::size_t n_u, std::size_t n_t, std::size_t n_r) {
+  constexpr std::size_t nq = certificate::kNumQuantities;
+  auto m1 = [](std::size_t n) { return n > 0 ? n - 1 : 0; };
+  return {{{n_u, m1(n_t), n_r, nq}, {m1(n_u), n_t, n_r, nq}, {n_u, n_t, m1(n_r), nq}, {n_u, n_t, n_r, nq}}};
+}
 
 inline double gap_from_s(double s, double rupture_gap, double min_gap) {
   return rupture_gap - (rupture_gap - min_gap) * s * s;

@@ -14,7 +14,7 @@ out=${MUNSAT_OUT_DIR:-$root/out}
 mkdir -p "$out/default_scene"
 
 echo "== munsat-tablegen: default table"
-"$build/tablegen/munsat-tablegen" generate --spec "$root/tables/water_glass.toml" --out "$out/water_glass.h5"
+"$build/tablegen/munsat-tablegen" generate --spec "$root/tables/water_glass.toml" --out "$out/water_glass.h5" --no-certificate
 /usr/bin/python3 "$root/scripts/plot_table.py" "$out/water_glass.h5" "$out/bridges.png"
 
 echo "== munsat-run: embedded default scene"

@@ -26,6 +26,8 @@ struct GenerateArgs {
   std::string spec, out;
   int threads = 0;
   bool quiet = false;
+  double tolerance = -1.0;
+  bool no_certificate = false;
 };
 
 struct QueryArgs {
@@ -33,21 +35,48 @@ struct QueryArgs {
   double r = 1.0, theta = 0.0, ustar = 1.0, gap = 0.0;
 };
 
+void print_certificate(const TableCertificate& c, const GenerateSummary& sum) {
+  namespace cf = certificate;
+  if (!c.present) {
+    std::printf("  not certified\n");
+    return;
+  }
+  std::printf("  certificate (%zu check curves, %d round%s): interpolation error vs direct solves, worst / RMS per axis\n",
+              sum.check_curves, sum.rounds, sum.rounds == 1 ? "" : "s");
+  std::printf("    %-12s", "quantity");
+  for (auto a : cf::kAxisNames) std::printf(" %21s", std::string(a).c_str());
+  std::printf(" %9s\n", "certified");
+  const auto bound = c.bound();
+  for (std::size_t q = 0; q < cf::kNumQuantities; ++q) {
+    std::printf("    %-12s", std::string(cf::kQuantityNames[q]).c_str());
+    for (std::size_t a = 0; a < cf::kNumAxes; ++a) std::printf("   %9.2e / %9.2e", c.worst[a][q], c.rms[a][q]);
+    std::printf(" %9.2e\n", bound[q]);
+  }
+  if (c.tolerance > 0) {
+    std::string qs;
+    for (const auto& n : c.tolerance_quantities) qs += (qs.empty() ? "" : ", ") + n;
+    std::printf("  adaptive grid, tolerance %.3g on %s: %s\n", c.tolerance, qs.c_str(),
+                c.converged ? "every certified error below it" : "NOT reached (see problems)");
+  }
+}
+
 void run_generate(const GenerateArgs& a) {
   GenerateOptions opt;
   opt.threads = a.threads;
   opt.progress = !a.quiet;
+  opt.tolerance = a.tolerance;
+  opt.certify = !a.no_certificate;
   const GeneratedTable g = generate_table_file(a.spec, a.out, opt);
   const TableSpec& spec = g.spec;
   const GenerateSummary& sum = g.summary;
   std::printf("munsat-tablegen generate: %s -> %s\n", a.spec.c_str(), a.out.c_str());
   std::printf("  material %s, gamma %.6g N/m; grid u* %zu x theta %zu x r %zu x gap %zu (%zu curves)\n",
-              spec.material.c_str(), spec.surface_tension, spec.ustar.size(), spec.theta_deg.size(), spec.r.size(),
-              std::size_t(spec.n_gap), sum.curves);
+              spec.material.c_str(), spec.surface_tension, g.n_u, g.n_t, g.n_r, g.n_gap, sum.curves);
   std::printf("  bridges %zu (invalid points %zu), solves %zu, %.2f s on %d threads\n", sum.bridges,
               sum.invalid_points, sum.solves, sum.seconds, sum.threads);
   std::printf("  worst identity residual %.3e; curves ending above contact %zu; curves with problems %zu\n",
               sum.worst_identity_residual, sum.curves_above_contact, sum.problem_curves);
+  print_certificate(g.certificate, sum);
   for (const auto& p : sum.problems) std::printf("  problem: %s\n", p.c_str());
   if (sum.problem_curves > sum.problems.size())
     std::printf("  ... and %zu more curves with problems\n", sum.problem_curves - sum.problems.size());
@@ -80,9 +109,18 @@ void run_query(const QueryArgs& a) {
   if (!std::isfinite(a.gap)) throw InputError("--gap", fmt::format("{}", a.gap), "a finite number (gap / R2)");
   TableFile file(a.table);
   const auto curve = query_curve(file, a.r, a.theta, a.ustar, m);
+  const auto& slice = curve->slice;  // the slice the query reads (its certificate)
   nlohmann::json out;
   out["method"] = interp::method_name(m);
   out["table"] = a.table;
+  if (slice->certified()) {
+    nlohmann::json ce = nlohmann::json::object();
+    for (std::size_t q = 0; q < certificate::kNumQuantities; ++q)
+      ce[std::string(certificate::kQuantityNames[q])] = slice->certified_error()[q];
+    out["certified_error"] = ce;  // of the slice this query reads
+  } else {
+    out["certified_error"] = nullptr;  // the table was generated without a certificate
+  }
   const bool ruptured = curve->ruptured(a.gap);
   out["ruptured"] = ruptured;
   // The documented lookup conventions: overlap is evaluated at contact, below d_min at d_min.
@@ -100,6 +138,14 @@ void run_query(const QueryArgs& a) {
   }
   if (direct && !ruptured) out["rel_error"] = rel_errors(out["lookup"], out["direct"]);
   else out["rel_error"] = nullptr;
+  // The table's rupture distance against the direct one, and whether the difference lies within
+  // the slice's certified d_rupt error (a lookup "bridge" beyond the direct rupture is then one).
+  const double rupture_error = std::abs(curve->rupture_gap - fam.rupture_gap()) / fam.rupture_gap();
+  out["rupture_gap_rel_error"] = rupture_error;
+  if (slice->certified()) {
+    const bool within = rupture_error <= slice->certified_error()[certificate::kRupture];
+    out["rupture_gap_within_certified"] = within;
+  }
   std::printf("%s\n", out.dump(2).c_str());
 }
 
@@ -112,6 +158,9 @@ void add_table_commands(CLI::App& app) {
   gen->add_option("--out", ga->out, "output HDF5 file (written as OUT.tmp, renamed when complete)")->required();
   gen->add_option("--threads", ga->threads, "OpenMP threads (0: all cores)");
   gen->add_flag("--quiet", ga->quiet, "no progress bar");
+  gen->add_option("--tolerance", ga->tolerance,
+                  "adaptive grid: insert nodes until every certified error is below TOL (overrides adapt.tolerance)");
+  gen->add_flag("--no-certificate", ga->no_certificate, "skip the certificate (faster; fixed grids only)");
   gen->callback([ga] { run_generate(*ga); });
 
   auto qa = std::make_shared<QueryArgs>();

@@ -76,9 +76,14 @@ GeneratedTable generate_table_file(const std::string& spec_path, const std::stri
                                    const GenerateOptions& opt) {
   GeneratedTable g{load_table_spec(spec_path), {}};
   if (opt.threads < 0) throw InputError("--threads", std::to_string(opt.threads), ">= 0 (0: all cores)");
+  if (opt.tolerance != -1.0) check_tolerance(opt.tolerance, "--tolerance");
+  if (!opt.certify && (opt.tolerance > 0 || g.spec.tolerance > 0))
+    throw InputError("--no-certificate", "set", "an adaptive grid (--tolerance or adapt.tolerance) needs the certificate");
   check_output_writable(out_path);
   const TableData t = generate_table(g.spec, opt, g.summary);
   write_table(t, out_path);
+  g.certificate = t.cert;
+  g.n_u = t.n_u(), g.n_t = t.n_t(), g.n_r = t.n_r(), g.n_gap = t.n_gap();
   return g;
 }
 

@@ -43,8 +43,10 @@ void check_finite(const BridgeProperties& b);
 // `generate`: reads the spec, checks that out_path can be written (before the long part),
 // generates and writes the table (as OUT.tmp, renamed when complete). threads 0: all cores.
 struct GeneratedTable {
-  TableSpec spec;  // its axes are the table's
+  TableSpec spec;  // its axes are the table's start (an adaptive grid inserts nodes: n_u .. n_gap)
   GenerateSummary summary;
+  TableCertificate certificate;
+  std::size_t n_u = 0, n_t = 0, n_r = 0, n_gap = 0;  // the generated grid
 };
 GeneratedTable generate_table_file(const std::string& spec_path, const std::string& out_path,
                                    const GenerateOptions& opt);

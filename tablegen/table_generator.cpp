@@ -11,11 +11,14 @@
 #include <mutex>
 #include <numbers>
 #include <optional>
+#include <string>
+#include <utility>
 
 #include <fmt/format.h>
 
 #include "common/memory_guard.hpp"
 #include "tablegen/bridge_family.hpp"
+#include "tablegen/table_certify.hpp"
 
 namespace munsat::tablegen {
 
@@ -23,24 +26,23 @@ namespace ts = table_schema;
 
 namespace {
 
-void store(TableData& t, std::size_t p, const BridgeProperties& b) {
-  auto& q = t.bridge;
-  q[ts::kGap][p] = b.gap;
-  q[ts::kVolume][p] = b.volume;
-  q[ts::kForce][p] = b.force;
-  q[ts::kDelta1][p] = b.delta1_deg;
-  q[ts::kDelta2][p] = b.delta2_deg;
-  q[ts::kNeckRadius][p] = b.neck_radius;
-  q[ts::kArea][p] = b.area;
-  q[ts::kEnergy][p] = b.energy;
-  q[ts::kMuVwAx][p] = b.mu_Vw.axial;
-  q[ts::kMuSswAx][p] = b.mu_Ssw.axial;
-  q[ts::kMuSswTr][p] = b.mu_Ssw.transverse;
-  q[ts::kMuSawAx][p] = b.mu_Saw.axial;
-  q[ts::kMuSawTr][p] = b.mu_Saw.transverse;
-  q[ts::kMuGammaAx][p] = b.mu_Gamma.axial;
-  q[ts::kMuGammaTr][p] = b.mu_Gamma.transverse;
-  q[ts::kIdentityResidual][p] = b.identity_residual;
+void store_values(double* q, const BridgeProperties& b) {
+  q[ts::kGap] = b.gap;
+  q[ts::kVolume] = b.volume;
+  q[ts::kForce] = b.force;
+  q[ts::kDelta1] = b.delta1_deg;
+  q[ts::kDelta2] = b.delta2_deg;
+  q[ts::kNeckRadius] = b.neck_radius;
+  q[ts::kArea] = b.area;
+  q[ts::kEnergy] = b.energy;
+  q[ts::kMuVwAx] = b.mu_Vw.axial;
+  q[ts::kMuSswAx] = b.mu_Ssw.axial;
+  q[ts::kMuSswTr] = b.mu_Ssw.transverse;
+  q[ts::kMuSawAx] = b.mu_Saw.axial;
+  q[ts::kMuSawTr] = b.mu_Saw.transverse;
+  q[ts::kMuGammaAx] = b.mu_Gamma.axial;
+  q[ts::kMuGammaTr] = b.mu_Gamma.transverse;
+  q[ts::kIdentityResidual] = b.identity_residual;
 }
 
 bool finite(const BridgeProperties& b) {
@@ -105,23 +107,35 @@ std::optional<BridgeSolution> solve_at_gap(const BridgeSolver& sol, double g, do
 
 }  // namespace
 
-std::string generate_curve(TableData& t, std::size_t iu, std::size_t it, std::size_t ir, double rel_tol,
-                           std::size_t* solves_out) {
-  const std::size_t c = t.curve_index(iu, it, ir), ng = t.n_gap();
-  const BridgeParameters par{t.r[ir], t.theta_deg[it], t.ustar[iu]};
+CurveSolution solve_curve(const BridgeParameters& par, double rel_tol, std::span<const double> s_nodes,
+                          std::span<const double> fold_band, std::size_t* solves_out) {
+  constexpr std::size_t nq = ts::kNumQuantities;
+  const std::size_t ns = s_nodes.size(), nb = fold_band.size();
+  CurveSolution out;
+  out.n_s = ns;
+  out.values.assign((ns + nb) * nq, 0.0);
+  out.valid.assign(ns + nb, 0);
+  out.band_gap.assign(nb, 0.0);
   std::size_t solves = 0;
   auto where = [&] { return fmt::format("curve u*={:.6g} theta={:.6g} r={:.6g}", par.ustar, par.theta_deg, par.r); };
   auto fail_all = [&](const std::string& why) {
-    t.status[c] = int(ts::CurveStatus::kFailed);
-    t.rupture_gap[c] = 0.0;
-    t.min_gap[c] = 0.0;
-    for (std::size_t j = 0; j < ng; ++j) {
-      const std::size_t p = c * ng + j;
-      for (auto& q : t.bridge) q[p] = 0.0;
-      t.valid[p] = 0;
-    }
+    out.status = int(ts::CurveStatus::kFailed);
+    out.rupture_gap = 0.0;
+    out.min_gap = 0.0;
+    std::fill(out.values.begin(), out.values.end(), 0.0);
+    std::fill(out.valid.begin(), out.valid.end(), 0);
+    out.problem = where() + ": " + why;
     if (solves_out) *solves_out += solves;
-    return where() + ": " + why;
+    return out;
+  };
+  auto put = [&](std::size_t k, const BridgeSolution& bs, double ddelta_ds, double d_r) {
+    BridgeProperties bp = bs.properties;
+    bp.rupture_gap = d_r;
+    double* v = &out.values[k * nq];
+    store_values(v, bp);
+    v[ts::kDForceDs] = bs.dforce_ddelta1 * ddelta_ds;
+    v[ts::kDVolumeDs] = bs.dvolume_ddelta1 * ddelta_ds;
+    out.valid[k] = 1;
   };
   try {
     BridgeFamily fam(par, SolverAccuracy{rel_tol});
@@ -131,9 +145,9 @@ std::string generate_curve(TableData& t, std::size_t iu, std::size_t it, std::si
     if (!(std::isfinite(d_r) && d_r > d_min && d_min >= 0))
       return fail_all(fmt::format("rupture gap {} not above min gap {}", d_r, d_min));
     const double range = d_r - d_min;
-    t.rupture_gap[c] = d_r;
-    t.min_gap[c] = d_min;
-    t.status[c] = int(fam.reaches_contact() ? ts::CurveStatus::kOk : ts::CurveStatus::kEndsAboveContact);
+    out.rupture_gap = d_r;
+    out.min_gap = d_min;
+    out.status = int(fam.reaches_contact() ? ts::CurveStatus::kOk : ts::CurveStatus::kEndsAboveContact);
 
     // Fold: the bridge, and d delta1/ds there from the second derivative of the gap.
     BridgeSolution fold = sol.solve(delta_r);
@@ -145,20 +159,20 @@ std::string generate_curve(TableData& t, std::size_t iu, std::size_t it, std::si
     if (!(d2 < 0)) return fail_all(fmt::format("second derivative of the gap at the fold is {} (not < 0)", d2));
     const double ddelta_ds0 = std::sqrt(2.0 * range / -d2);
 
-    std::vector<double> deltas(ng, 0.0), slopes(ng, 0.0);  // delta1 and d delta1/ds per node
+    std::vector<double> deltas(ns, 0.0), slopes(ns, 0.0);  // delta1 and d delta1/ds per node
     std::string problem;
     // Gap tolerance of a node: 1e-10 of the curve's gap range moves s by <= 1e-9 even at the first
     // node off the fold, far below the interpolation error.
     const double ftol = 1e-10 * range + 1e-16;
-    for (std::size_t j = 0; j < ng; ++j) {
-      const std::size_t p = c * ng + j;
-      const double s = t.s[j];
-      const double g = j + 1 == ng ? d_min : ts::gap_from_s(s, d_r, d_min);
-      std::optional<BridgeSolution> bs;
+    for (std::size_t j = 0; j < ns; ++j) {
+      const double s = s_nodes[j];
+      const double g = j + 1 == ns ? d_min : ts::gap_from_s(s, d_r, d_min);
+      BridgeSolution bs{};
+      bool have = false;
       double ddelta_ds = 0.0;
       if (j == 0) {
         bs = fold;
-        bs->properties.gap = fold.properties.gap;
+        have = true;
         ddelta_ds = ddelta_ds0;
       } else {
         // Start: delta1(s) extrapolated from the previous nodes with their exact d delta1/ds
@@ -167,140 +181,245 @@ std::string generate_curve(TableData& t, std::size_t iu, std::size_t it, std::si
         if (j == 1) {
           guess = delta_r + ddelta_ds0 * s;
         } else {
-          const double hs = t.s[j - 1] - t.s[j - 2];
+          const double hs = s_nodes[j - 1] - s_nodes[j - 2];
           guess = 5.0 * deltas[j - 2] + 2.0 * hs * slopes[j - 2] - 4.0 * deltas[j - 1] + 4.0 * hs * slopes[j - 1];
           if (!(guess > deltas[j - 1])) guess = deltas[j - 1] + hs * slopes[j - 1];
         }
-        if (j + 1 == ng && !fam.reaches_contact()) {  // the branch's end above contact
+        if (j + 1 == ns && !fam.reaches_contact()) {  // the branch's end above contact
           bs = sol.solve(delta_max);
+          have = true;
           ++solves;
-        } else {
-          bs = solve_at_gap(sol, g, deltas[j - 1], delta_max, guess, ftol, solves);
+        } else if (auto found = solve_at_gap(sol, g, deltas[j - 1], delta_max, guess, ftol, solves)) {
+          bs = *found;
+          have = true;
         }
-        if (!bs) {  // fall back on the family's own root finder
-          auto pb = fam.stable_at_gap(g);
-          if (pb) {
-            BridgeSolution fb = sol.solve(pb->delta1_deg * std::numbers::pi / 180.0);
+        if (!have) {  // fall back on the family's own root finder
+          if (auto pb = fam.stable_at_gap(g)) {
+            bs = sol.solve(pb->delta1_deg * std::numbers::pi / 180.0);
+            have = true;
             ++solves;
-            bs = fb;
           }
         }
-        if (bs) {
-          if (!(bs->dgap_ddelta1 < 0)) {
-            problem += fmt::format(" node {} (gap {:.6g}): d gap/d delta1 = {} not < 0;", j, g, bs->dgap_ddelta1);
-            bs.reset();
+        if (have) {
+          if (!(bs.dgap_ddelta1 < 0)) {
+            problem += fmt::format(" node {} (gap {:.6g}): d gap/d delta1 = {} not < 0;", j, g, bs.dgap_ddelta1);
+            have = false;
           } else {
-            ddelta_ds = -2.0 * range * s / bs->dgap_ddelta1;
+            ddelta_ds = -2.0 * range * s / bs.dgap_ddelta1;
           }
         }
       }
-      if (!bs || !finite(bs->properties) || !std::isfinite(ddelta_ds)) {
-        if (problem.empty() || !bs) problem += fmt::format(" node {} (gap {:.6g}): no stable bridge found;", j, g);
-        for (auto& q : t.bridge) q[p] = 0.0;
-        t.valid[p] = 0;
+      if (!have || !finite(bs.properties) || !std::isfinite(ddelta_ds)) {
+        if (problem.empty() || !have) problem += fmt::format(" node {} (gap {:.6g}): no stable bridge found;", j, g);
         deltas[j] = j ? deltas[j - 1] : delta_r;
         slopes[j] = j ? slopes[j - 1] : ddelta_ds0;
         continue;
       }
-      BridgeProperties bp = bs->properties;
-      bp.rupture_gap = d_r;
-      store(t, p, bp);
-      t.bridge[ts::kDForceDs][p] = bs->dforce_ddelta1 * ddelta_ds;
-      t.bridge[ts::kDVolumeDs][p] = bs->dvolume_ddelta1 * ddelta_ds;
-      t.valid[p] = 1;
-      deltas[j] = bs->delta1_rad;
+      put(j, bs, ddelta_ds, d_r);
+      deltas[j] = bs.delta1_rad;
       slopes[j] = ddelta_ds;
+    }
+    // Near-fold points d = d_rupt (1 - rho), between the fold and the first node off it.
+    for (std::size_t k = 0; k < nb; ++k) {
+      const double g = d_r * (1.0 - fold_band[k]);
+      out.band_gap[k] = g;
+      if (!(g > d_min)) continue;
+      const double sb = std::sqrt((d_r - g) / range);
+      std::optional<BridgeSolution> bs = solve_at_gap(sol, g, delta_r, delta_max, delta_r + ddelta_ds0 * sb, ftol, solves);
+      if (!bs) bs = fam.stable_solution_at_gap(g);
+      if (bs && finite(bs->properties) && bs->dgap_ddelta1 < 0) put(ns + k, *bs, -2.0 * range * sb / bs->dgap_ddelta1, d_r);
+      else problem += fmt::format(" near-fold point {} (gap {:.6g}): no stable bridge found;", k, g);
     }
     if (solves_out) *solves_out += solves;
     if (!problem.empty()) {
-      t.status[c] = int(ts::CurveStatus::kFailed);
-      return where() + ":" + problem;
+      out.status = int(ts::CurveStatus::kFailed);
+      out.problem = where() + ":" + problem;
     }
-    return {};
+    return out;
   } catch (const std::exception& e) {
     return fail_all(std::string("solver error: ") + e.what());
   }
 }
 
+void store_curve(TableData& t, std::size_t iu, std::size_t it, std::size_t ir, const CurveSolution& c,
+                 std::size_t stride) {
+  constexpr std::size_t nq = ts::kNumQuantities;
+  const std::size_t ci = t.curve_index(iu, it, ir), ng = t.n_gap();
+  t.rupture_gap[ci] = c.rupture_gap;
+  t.min_gap[ci] = c.min_gap;
+  t.status[ci] = c.status;
+  for (std::size_t j = 0; j < ng; ++j) {
+    const std::size_t k = j * stride, p = ci * ng + j;
+    for (std::size_t q = 0; q < nq; ++q) t.bridge[q][p] = c.values[k * nq + q];
+    t.valid[p] = c.valid[k];
+  }
+}
+
+std::string generate_curve(TableData& t, std::size_t iu, std::size_t it, std::size_t ir, double rel_tol,
+                           std::size_t* solves_out) {
+  const CurveSolution c = solve_curve({t.r[ir], t.theta_deg[it], t.ustar[iu]}, rel_tol, t.s, {}, solves_out);
+  store_curve(t, iu, it, ir, c, 1);
+  return c.problem;
+}
+
+namespace {
+
+// Progress bar on stderr for one batch of curves (throttled; one line per decile when not a tty).
+class Progress {
+ public:
+  Progress(bool on, std::string label) : on_(on), label_(std::move(label)), tty_(isatty(fileno(stderr))) {}
+  void operator()(std::size_t d, std::size_t n) {
+    if (!on_ || n == 0) return;
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    const bool final = d == n;
+    const long decile = long(d * 10 / n);
+    if (final && final_printed_) return;
+    if (!final && tty_ && el - last_print_ < 0.2) return;
+    if (!tty_ && decile == last_decile_ && !final) return;
+    last_print_ = el;
+    last_decile_ = decile;
+    final_printed_ = final;
+    const int width = 40, fill = int(double(width) * double(d) / double(n));
+    const double eta = d ? el * double(n - d) / double(d) : 0.0;
+    std::fprintf(stderr, "%s%s [%s%s] %3d%% %zu/%zu curves  %.1f s  ETA %.0f s%s", tty_ ? "\r" : "", label_.c_str(),
+                 std::string(std::size_t(fill), '#').c_str(), std::string(std::size_t(width - fill), '.').c_str(),
+                 int(100.0 * double(d) / double(n)), d, n, el, eta, (final || !tty_) ? "\n" : "");
+    std::fflush(stderr);
+  }
+
+ private:
+  bool on_;
+  std::string label_;
+  bool tty_;
+  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+  double last_print_ = -1.0;
+  long last_decile_ = -1;
+  bool final_printed_ = false;
+};
+
+// Inserts each candidate node whose ratio exceeds 1; returns how many.
+std::size_t refine_axis(std::vector<double>& axis, const std::vector<std::pair<double, double>>& cells) {
+  std::vector<double> add;
+  for (const auto& [ratio, pos] : cells)
+    if (ratio > 1.0) add.push_back(pos);
+  axis.insert(axis.end(), add.begin(), add.end());
+  std::sort(axis.begin(), axis.end());
+  axis.erase(std::unique(axis.begin(), axis.end()), axis.end());
+  return add.size();
+}
+
+}  // namespace
+
 TableData generate_table(const TableSpec& spec, const GenerateOptions& opt, GenerateSummary& sum) {
-  TableData t;
-  t.meta.material = spec.material;
-  t.meta.surface_tension = spec.surface_tension;
-  t.meta.rel_tol = spec.rel_tol;
-  t.meta.spec_toml = spec.text;
-  t.meta.generator_version = std::string("munsat-tablegen ") + MUNSAT_VERSION;
-  t.meta.derivatives =
+  namespace cf = certificate;
+  TableMetadata meta;
+  meta.material = spec.material;
+  meta.surface_tension = spec.surface_tension;
+  meta.rel_tol = spec.rel_tol;
+  meta.spec_toml = spec.text;
+  meta.generator_version = std::string("munsat-tablegen ") + MUNSAT_VERSION;
+  meta.derivatives =
       "dforce_ds, dvolume_ds = dX/d delta1 (exact, solver sensitivities) * d delta1/ds, "
       "d delta1/ds = -2 (d_rupt - d_min) s / (d gap/d delta1); at s = 0 from a central difference "
       "(h = 1e-4 rad) of d gap/d delta1 (relative accuracy ~1e-8)";
-  t.ustar = spec.ustar;
-  t.theta_deg = spec.theta_deg;
-  t.r = spec.r;
-  t.s.resize(std::size_t(spec.n_gap));
-  for (std::size_t j = 0; j < t.s.size(); ++j) t.s[j] = double(j) / double(t.s.size() - 1);
-  t.s.back() = 1.0;
-  {
-    // The grid in memory (kNumQuantities doubles and a validity byte per point, the per-curve arrays),
-    // then twice more while it is written (the in-memory HDF5 file and its image).
-    const double points = double(t.n_u()) * double(t.n_t()) * double(t.n_r()) * double(t.n_gap());
-    const double curves = double(t.n_u()) * double(t.n_t()) * double(t.n_r());
-    const double bytes = 3.0 * points * (8.0 * double(table_schema::kNumQuantities) + 1.0) + curves * 64.0;
-    check_memory("grid", fmt::format("u* {} x theta {} x r {} x gap {}", t.n_u(), t.n_t(), t.n_r(), t.n_gap()),
-                 bytes, "this table grid");
-  }
-  t.allocate();
 
-  const std::size_t nc = t.n_curves();
+  const double tol = opt.tolerance > 0 ? opt.tolerance : spec.tolerance;
+  const bool adaptive = tol > 0;
+  std::vector<int> refined;  // quantities the tolerance applies to
+  for (const auto& name : spec.tolerance_quantities) refined.push_back(cf::quantity_index(name));
+  if (refined.empty())
+    for (std::size_t q = 0; q < cf::kNumQuantities; ++q) refined.push_back(int(q));
+
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
   sum = GenerateSummary{};
-  sum.curves = nc;
   sum.threads = opt.threads > 0 ? opt.threads : omp_get_max_threads();
-  std::vector<std::string> problems(nc);
-  std::vector<std::size_t> solves(nc, 0);
-  std::atomic<std::size_t> done{0};
-  std::mutex print_mutex;
   const auto t0 = std::chrono::steady_clock::now();
-  const bool tty = isatty(fileno(stderr));
-  double last_print = -1.0;
-  long last_decile = -1;
-  auto progress = [&](bool final) {
-    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const std::size_t d = done.load();
-    const long decile = long(d * 10 / nc);
-    if (!final && tty && el - last_print < 0.2) return;
-    if (!final && !tty && decile == last_decile) return;
-    if (final && !tty && decile == last_decile) return;
-    last_print = el;
-    last_decile = decile;
-    const int width = 40, fill = int(double(width) * double(d) / double(nc));
-    const double eta = d ? el * double(nc - d) / double(d) : 0.0;
-    std::fprintf(stderr, "%s[%s%s] %3d%% %zu/%zu curves  %.1f s  ETA %.0f s%s", tty ? "\r" : "",
-                 std::string(std::size_t(fill), '#').c_str(), std::string(std::size_t(width - fill), '.').c_str(),
-                 int(100.0 * double(d) / double(nc)), d, nc, el, eta, (final || !tty) ? "\n" : "");
-    std::fflush(stderr);
-  };
 
-#pragma omp parallel for schedule(dynamic, 1)
-  for (std::size_t c = 0; c < nc; ++c) {
-    const std::size_t ir = c % t.n_r(), it = (c / t.n_r()) % t.n_t(), iu = c / (t.n_r() * t.n_t());
-    problems[c] = generate_curve(t, iu, it, ir, spec.rel_tol, &solves[c]);
-    done.fetch_add(1);
-    if (opt.progress) {
-      std::unique_lock<std::mutex> lk(print_mutex, std::try_to_lock);
-      if (lk.owns_lock()) progress(false);
+  Grid g{spec.theta_deg, spec.ustar, spec.r};
+  std::size_t n_gap = std::size_t(spec.n_gap);
+  auto store = std::make_unique<CurveStore>(spec.rel_tol, n_gap, opt.certify);
+  std::size_t solves_before = 0;  // solves of stores dropped when n_gap grows
+  TableData t;
+  Certification c;
+  std::vector<std::string> problems;
+  for (int round = 1;; ++round) {
+    sum.rounds = round;
+    {
+      // The grid in memory (kNumQuantities doubles and a validity byte per point, the per-curve
+      // arrays), then twice more while it is written (the in-memory HDF5 file and its image).
+      const double curves = double(g.curves()), points = curves * double(n_gap);
+      const double bytes = 3.0 * points * (8.0 * double(table_schema::kNumQuantities) + 1.0) + curves * 64.0;
+      check_memory("grid", fmt::format("u* {} x theta {} x r {} x gap {}", g.ustar.size(), g.theta_deg.size(),
+                                       g.r.size(), n_gap), bytes, "this table grid");
     }
+    std::vector<CurveKey> nodes;
+    for (double th : g.theta_deg)
+      for (double u : g.ustar)
+        for (double r : g.r) nodes.push_back({th, u, r});
+    Progress p1(opt.progress, fmt::format("round {}: table", round));
+    store->solve(nodes, CurveStore::Kind::kNode, std::ref(p1));
+    problems.clear();
+    t = assemble_table(g, *store, meta, problems);
+    if (!opt.certify) break;
+    Progress p2(opt.progress, fmt::format("round {}: checks", round));
+    store->solve(check_keys(g), CurveStore::Kind::kCheck, std::ref(p2));
+    // Each axis with more than one node (and the gap axis) gets an equal share of the tolerance,
+    // so that the certified error (their sum) stays below it.
+    const std::size_t active = 1 + (g.theta_deg.size() > 1) + (g.ustar.size() > 1) + (g.r.size() > 1);
+    TableCertificate::PerQuantity weight{};
+    if (adaptive)
+      for (int q : refined) weight[std::size_t(q)] = double(active) / tol;
+    c = certify(t, g, *store, weight);
+    if (!adaptive || !c.cert.present) break;
+    const auto bound = c.cert.bound();
+    if (opt.progress)
+      std::fprintf(stderr, "round %d: grid u* %zu x theta %zu x r %zu x gap %zu, certified %s\n", round, g.ustar.size(),
+                   g.theta_deg.size(), g.r.size(), n_gap, certificate_text(bound).c_str());
+    bool ok = true;
+    for (int q : refined) ok = ok && bound[std::size_t(q)] <= tol;
+    if (ok) break;
+    Grid next = g;
+    const std::size_t added = refine_axis(next.theta_deg, c.cells[0]) + refine_axis(next.ustar, c.cells[1]) +
+                              refine_axis(next.r, c.cells[2]);
+    std::size_t next_gap = n_gap;
+    if (c.gap_ratio > 1.0) {
+      // Cubic Hermite in s: error ~ h^4; a 10 % margin. Every curve is solved again.
+      const double f = std::pow(c.gap_ratio, 0.25) * 1.1;
+      next_gap = std::min<std::size_t>(2000, std::max(std::size_t(std::ceil(double(n_gap - 1) * f)) + 1, n_gap + 2));
+    }
+    if ((added == 0 && next_gap == n_gap) || next.curves() > spec.max_curves) {
+      c.cert.converged = false;
+      if (next.curves() > spec.max_curves)
+        problems.push_back(fmt::format("adaptive grid stopped: the next round would have {} curves > adapt.max_curves = {}",
+                                       next.curves(), spec.max_curves));
+      break;
+    }
+    if (next_gap != n_gap) {
+      n_gap = next_gap;
+      solves_before += store->solves();
+      sum.check_curves += store->size();
+      store = std::make_unique<CurveStore>(spec.rel_tol, n_gap);
+    }
+    g = std::move(next);
   }
-  if (opt.progress) progress(true);
+  if (adaptive && c.cert.present) {
+    c.cert.tolerance = tol;
+    for (int q : refined) c.cert.tolerance_quantities.emplace_back(cf::kQuantityNames[std::size_t(q)]);
+    const auto bound = c.cert.bound();
+    bool ok = true;
+    for (int q : refined) ok = ok && bound[std::size_t(q)] <= tol;
+    c.cert.converged = ok && c.cert.converged;
+  }
+  if (c.cert.present) t.cert = c.cert;
+  if (!c.failure.empty()) problems.push_back("not certified: " + c.failure);
   sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-
-  for (std::size_t c = 0; c < nc; ++c) {
-    sum.solves += solves[c];
-    if (t.status[c] == int(ts::CurveStatus::kEndsAboveContact)) ++sum.curves_above_contact;
-    if (!problems[c].empty()) {
-      ++sum.problem_curves;
-      if (sum.problems.size() < 50) sum.problems.push_back(problems[c]);
-    }
-  }
+  sum.curves = t.n_curves();
+  sum.check_curves += store->size() - t.n_curves();
+  sum.solves = solves_before + store->solves();
+  for (std::size_t ci = 0; ci < t.n_curves(); ++ci)
+    if (t.status[ci] == int(ts::CurveStatus::kEndsAboveContact)) ++sum.curves_above_contact;
+  sum.problem_curves = problems.size();
+  for (std::size_t i = 0; i < problems.size() && i < 50; ++i) sum.problems.push_back(problems[i]);
   for (std::size_t p = 0; p < t.valid.size(); ++p) {
     if (t.valid[p]) {
       ++sum.bridges;

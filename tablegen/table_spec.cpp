@@ -10,6 +10,7 @@
 #include <toml++/toml.h>
 
 #include "common/input_error.hpp"
+#include "common/table_certificate.hpp"
 
 namespace munsat::tablegen {
 
@@ -142,7 +143,7 @@ TableSpec parse_table_spec(std::string_view text, const std::string& source) {
   TableSpec s;
   s.text = std::string(text);
   s.source = source;
-  check_keys(root, "", {"material", "grid", "solver"});
+  check_keys(root, "", {"material", "grid", "solver", "adapt"});
 
   const toml::table& mat = require_table(root, "", "material");
   check_keys(mat, "material.", {"name", "surface_tension", "theta_deg"});
@@ -202,7 +203,36 @@ TableSpec parse_table_spec(std::string_view text, const std::string& source) {
         throw InputError("solver.rel_tol", fmt::format("{}", s.rel_tol), "in [1e-14, 1e-4]");
     }
   }
+  if (const toml::node* an = root.get("adapt")) {
+    if (!an->is_table()) throw InputError("adapt", show(*an), "must be a table");
+    const auto& ad = *an->as_table();
+    check_keys(ad, "adapt.", {"tolerance", "quantities", "max_curves"});
+    s.tolerance = number(require(ad, "adapt.", "tolerance", "the certified error to reach, in [1e-9, 0.1]"),
+                         "adapt.tolerance", "in [1e-9, 0.1]");
+    check_tolerance(s.tolerance, "adapt.tolerance");
+    if (const toml::node* qn = ad.get("quantities")) {
+      const auto* qa = qn->as_array();
+      std::string allowed;
+      for (auto qname : certificate::kQuantityNames) allowed += (allowed.empty() ? "" : ", ") + std::string(qname);
+      if (!qa || qa->empty()) throw InputError("adapt.quantities", show(*qn), "a non-empty list of names from: " + allowed);
+      for (std::size_t i = 0; i < qa->size(); ++i) {
+        const toml::node& e = (*qa)[i];
+        if (!e.is_string() || certificate::quantity_index(*e.value<std::string>()) < 0)
+          throw InputError(fmt::format("adapt.quantities[{}]", i), show(e), "one of: " + allowed);
+        s.tolerance_quantities.push_back(*e.value<std::string>());
+      }
+    }
+    if (const toml::node* mn = ad.get("max_curves")) {
+      const long long mc = integer(*mn, "adapt.max_curves", "an integer in [1, 10000000]");
+      if (mc < 1 || mc > 10000000) throw InputError("adapt.max_curves", std::to_string(mc), "an integer in [1, 10000000]");
+      s.max_curves = std::size_t(mc);
+    }
+  }
   return s;
+}
+
+void check_tolerance(double tol, const std::string& key) {
+  if (!(tol >= 1e-9 && tol <= 0.1)) throw InputError(key, fmt::format("{}", tol), "a certified error in [1e-9, 0.1]");
 }
 
 TableSpec load_table_spec(const std::string& path) {

@@ -8,6 +8,9 @@
 
 #include "common/atomic_file.hpp"
 #include "common/exit_status.hpp"
+
+#include <fmt/format.h>
+
 #include "common/input_error.hpp"
 #include "common/table_digest.hpp"
 #include "common/table_hdf5.hpp"
@@ -55,6 +58,45 @@ void write_dataset(hid_t fid, const std::string& file, std::string_view name, hi
   h5::write_string_attribute(d.get(), std::string(ts::kAttrUnits), std::string(units));
 }
 
+std::string joined(const auto& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ",") + std::string(n);
+  return out;
+}
+
+void write_certificate(hid_t fid, const std::string& file, const TableData& t) {
+  namespace cf = certificate;
+  const TableCertificate& c = t.cert;
+  Handle grp(H5Gcreate2(fid, std::string(ts::kCertificateGroup).c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+  if (!grp.ok()) fail(file, "cannot create group /certificate");
+  h5::write_string_attribute(grp.get(), "scheme", c.scheme);
+  h5::write_string_attribute(grp.get(), "axes", joined(cf::kAxisNames));
+  h5::write_string_attribute(grp.get(), "quantities", joined(cf::kQuantityNames));
+  std::string band;
+  for (double rho : cf::kFoldBand) band += (band.empty() ? "" : ",") + fmt::format("{}", rho);
+  h5::write_string_attribute(grp.get(), "fold_band_rho", band);
+  h5::write_string_attribute(grp.get(), "error_measure", std::string(ts::kCertificateMeasureText));
+  h5::write_double_attribute(grp.get(), "tolerance", c.tolerance);
+  h5::write_string_attribute(grp.get(), "tolerance_quantities", joined(c.tolerance_quantities));
+  h5::write_int_attribute(grp.get(), "converged", c.converged ? 1 : 0);
+  const hid_t dbl = H5T_IEEE_F64LE;
+  const hsize_t na = cf::kNumAxes, nq = cf::kNumQuantities;
+  std::vector<double> worst, rms, bound;
+  for (std::size_t a = 0; a < na; ++a)
+    for (std::size_t q = 0; q < nq; ++q) worst.push_back(c.worst[a][q]), rms.push_back(c.rms[a][q]);
+  for (double b : c.bound()) bound.push_back(b);
+  const std::vector<double> points(c.points.begin(), c.points.end());
+  const std::string g(ts::kCertificateGroup);
+  write_dataset(fid, file, g + "/worst", H5T_NATIVE_DOUBLE, dbl, {na, nq}, worst, "1");
+  write_dataset(fid, file, g + "/rms", H5T_NATIVE_DOUBLE, dbl, {na, nq}, rms, "1");
+  write_dataset(fid, file, g + "/points", H5T_NATIVE_DOUBLE, dbl, {na}, points, "1");
+  write_dataset(fid, file, g + "/bound", H5T_NATIVE_DOUBLE, dbl, {nq}, bound, "1");
+  const auto dims = ts::certificate_cell_dims(t.n_u(), t.n_t(), t.n_r());
+  for (std::size_t a = 0; a < na; ++a)
+    write_dataset(fid, file, g + "/cells_" + std::string(cf::kAxisNames[a]), H5T_NATIVE_DOUBLE, dbl,
+                  std::vector<hsize_t>(dims[a].begin(), dims[a].end()), c.cells[a], "1");
+}
+
 }  // namespace
 
 void write_table(const TableData& t, const std::string& path) {
@@ -94,6 +136,7 @@ void write_table(const TableData& t, const std::string& path) {
       write_dataset(fid, tmp, "/bridge/" + std::string(ts::kBridgeQuantities[q]), H5T_NATIVE_DOUBLE, dbl, bdims,
                     t.bridge[q], ts::kUnits[q]);
     write_dataset(fid, tmp, ts::kBridgeValid, H5T_NATIVE_UINT8, H5T_STD_U8LE, bdims, t.valid, ts::kUnitsValid);
+    if (t.cert.present) write_certificate(fid, tmp, t);
     h5::write_string_attribute(fid, std::string(ts::kAttrContentDigest), table_content_digest(fid));
     image = h5::memory_file_image(fid, tmp);
   }

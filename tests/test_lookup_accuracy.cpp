@@ -50,6 +50,7 @@ TableData generate_box(std::size_t u0, std::size_t nu, std::size_t t0, std::size
   s.r = sub(s.r, r0, nr);
   tablegen::GenerateOptions opt;
   opt.progress = false;
+  opt.certify = false;  // the certificate is tested in test_table_certificate
   opt.threads = 2;
   tablegen::GenerateSummary sum;
   TableData t = tablegen::generate_table(s, opt, sum);

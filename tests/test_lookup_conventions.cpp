@@ -37,6 +37,7 @@ const TableData& table() {
   static TableData t = [] {
     tablegen::GenerateOptions opt;
     opt.progress = false;
+    opt.certify = false;  // the certificate is tested in test_table_certificate
     tablegen::GenerateSummary sum;
     return tablegen::generate_table(tablegen::parse_table_spec(kSpec, "test"), opt, sum);
   }();

@@ -75,6 +75,12 @@ TEST(TableCli, GenerateThenQuery) {
   EXPECT_LT(j["rel_error"]["force"].get<double>(), 1e-2);
   EXPECT_GT(j["rel_error"]["force"].get<double>(), 0.0);
   EXPECT_NEAR(j["direct"]["gap"].get<double>(), 0.01, 1e-12);
+  // generate certifies the table; query reports the certificate of the slice it reads, and the
+  // lookup's actual error there is within it (2x: the certificate is measured at check points).
+  EXPECT_NE(g.out.find("certificate ("), std::string::npos) << g.out;
+  ASSERT_TRUE(j["certified_error"].is_object()) << q.out;
+  EXPECT_LE(j["rel_error"]["force"].get<double>(), 2.0 * j["certified_error"]["force"].get<double>());
+  EXPECT_TRUE(j["rupture_gap_within_certified"].get<bool>());
 
   const CliRun lin = run("query --table " + out + " --r 1.3 --theta 27 --ustar 33 --gap 0.01 --method linear");
   ASSERT_EQ(lin.status, 0) << lin.out;
@@ -82,6 +88,9 @@ TEST(TableCli, GenerateThenQuery) {
   const CliRun rupt = run("query --table " + out + " --r 1.3 --theta 27 --ustar 33 --gap 5");
   ASSERT_EQ(rupt.status, 0) << rupt.out;
   EXPECT_TRUE(nlohmann::json::parse(rupt.out)["ruptured"].get<bool>());
+  const CliRun badtol = run("generate --spec " + spec_file("good2.toml", kSpec) + " --out " + out + " --tolerance 5");
+  EXPECT_EQ(badtol.status, 2) << badtol.out;
+  EXPECT_NE(badtol.out.find("--tolerance"), std::string::npos) << badtol.out;
 }
 
 TEST(TableCli, BadInputsExitWithStatus2NamingTheKey) {

@@ -39,6 +39,7 @@ inline const std::string& table_path() {
     if (!fs::exists(f)) {
       munsat::tablegen::GenerateOptions opt;
       opt.progress = false;
+      opt.certify = false;  // the certificate is tested in test_table_certificate
       munsat::tablegen::GenerateSummary sum;
       const auto t = munsat::tablegen::generate_table(munsat::tablegen::parse_table_spec(kSpec, "wet test"), opt, sum);
       const fs::path tmp = dir / ("wet_small_tmp_" + std::to_string(getpid()) + ".h5");

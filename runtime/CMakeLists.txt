@@ -1,9 +1,10 @@
 # munsat_runtime: the DEM (engine, scene, stages, output); munsat-run: its CLI.
 add_library(munsat_runtime STATIC engine.cpp scene.cpp runner.cpp stages.cpp output_columns.cpp vtk_output.cpp
-  checkpoint.cpp cli.cpp hdf5_series.cpp health_check.cpp wet_coupling.cpp)
-# Public: Eigen (engine.hpp); the rest is used in the .cpp files only.
+  checkpoint.cpp cli.cpp hdf5_series.cpp health_check.cpp wet_coupling.cpp scene_table.cpp)
+# Public: Eigen (engine.hpp); the rest is used in the .cpp files only (munsat_tablegen: tables made
+# for a scene, scene_table.cpp).
 target_link_libraries(munsat_runtime PUBLIC munsat_common Eigen3::Eigen
-  PRIVATE fmt::fmt tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX CLI11::CLI11 ZLIB::ZLIB)
+  PRIVATE munsat_tablegen fmt::fmt tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX CLI11::CLI11 ZLIB::ZLIB)
 target_include_directories(munsat_runtime PUBLIC ${MUNSAT_SOURCE_ROOT})
 # The hot loops: -O3 in Release (CMake's default Release flags are already -O3; kept explicit).
 target_compile_options(munsat_runtime PRIVATE $<$<CONFIG:Release>:-O3> -fno-math-errno)

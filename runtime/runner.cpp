@@ -1,4 +1,5 @@
 #include "runtime/runner.hpp"
+#include "runtime/scene_table.hpp"
 
 #include <fmt/format.h>
 #include <omp.h>
@@ -71,7 +72,18 @@ void Runner::init_wet() {
     if (sc.stages[k].type == StageType::wet) wet_stages.push_back(k);
   auto key = [this](std::size_t k) { return sc.stages[k].key + ".u_c"; };
   const std::size_t k0 = wet_stages.front();
-  wet_ = std::make_unique<WetCoupling>(sc.table, sc.surface_tension, sc.contact_angle, rmin, rmax, sc.stages[k0].u_c,
+  std::string table = sc.table;
+  if (table.empty() || table == "auto") {  // a table made for this scene (runtime/scene_table.hpp)
+    SceneTableRequest req{sc.surface_tension, sc.contact_angle, rmin, rmax, {}, sc.table_tolerance};
+    for (std::size_t k : wet_stages) {
+      if (!(sc.stages[k].u_c > 0.0)) throw InputError(key(k), fmt::format("{}", sc.stages[k].u_c), "> 0 (Pa)");
+      req.u_c.push_back(sc.stages[k].u_c);
+    }
+    if (!(rmin > 0) || !(rmax >= rmin))
+      throw InputError("particles.radius_min/radius_max", fmt::format("[{}, {}]", rmin, rmax), "0 < min <= max (m)");
+    table = scene_table(req, default_table_cache()).path;
+  }
+  wet_ = std::make_unique<WetCoupling>(table, sc.surface_tension, sc.contact_angle, rmin, rmax, sc.stages[k0].u_c,
                                        key(k0));
   for (std::size_t k : wet_stages)
     if (k != k0) wet_->check_capillary_pressure(sc.stages[k].u_c, key(k));

@@ -42,6 +42,11 @@ p = 20.0e3
 friction_deg = 0.0
 
 [[stage]]
+type = "wet"
+u_c = 20.0e3
+p = 20.0e3
+
+[[stage]]
 type = "strain_path"
 R = 1.0
 rate = 20.0
@@ -292,7 +297,9 @@ Scene parse_scene(const std::string& text, const std::string& source,
     sc.surface_tension = r.num("surface_tension", sc.surface_tension, 0, 1e300, false, true, "> 0 (N/m)");
     sc.contact_angle = r.num("contact_angle", sc.contact_angle, 0, 90, true, false, "[0, 90) degrees");
     sc.table = r.str("table", sc.table);
-    r.finish("density, young, stiffness_ratio, friction_deg, surface_tension, contact_angle, table");
+    sc.table_tolerance = r.num("table_tolerance", sc.table_tolerance, 1e-9, 0.1, true, true,
+                               "[1e-9, 0.1] (certified F* error of a table made for the scene)");
+    r.finish("density, young, stiffness_ratio, friction_deg, surface_tension, contact_angle, table, table_tolerance");
   }
   {
     Reader r(subtable(root, "particles"), "particles");

@@ -49,7 +49,9 @@ struct Scene {
   double friction_deg = 30.0;
   double surface_tension = 0.073;  // N/m (capillary bridges, wet stages only)
   double contact_angle = 0.0;      // deg
-  std::string table;               // capillary table (munsat-tablegen generate); loaded only by wet scenes
+  std::string table;               // capillary table (munsat-tablegen generate); "" or "auto": made for the
+                                   // scene and cached (runtime/scene_table.hpp); loaded only by wet scenes
+  double table_tolerance = 1e-5;   // certified F* error of an "auto" table
   bool wet() const { for (const auto& s : stages) if (s.type == StageType::wet) return true; return false; }
   // [particles]
   std::int64_t count = 1000;

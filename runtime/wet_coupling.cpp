@@ -67,6 +67,11 @@ WetCoupling::WetCoupling(const std::string& table, double surface_tension, doubl
     rethrow_scene(e, table, uc_key);
   }
   ++lookups_loaded();
+  const TableSlice& sl = lookup_->slice();
+  if (sl.certified())
+    fmt::print("capillary table {}: certified error of the scene's slice: {}\n", table, certificate_text(sl.certified_error()));
+  else
+    fmt::print("capillary table {}: no certificate (generated with --no-certificate or by an older munsat-tablegen)\n", table);
 }
 
 void WetCoupling::update_range(Engine& eng) {

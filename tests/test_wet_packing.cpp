@@ -264,9 +264,10 @@ TEST(WetPacking, BadInputClearErrors) {
   // a later wet stage (drying path) is checked against the table before the run starts
   expect_input_error([&] { Runner r(parse_scene(wet_scene("[[stage]]\ntype = \"wet\"\nu_c = 1.0e7\n"), "wet", {}), quiet()); },
                      "stage.3.u_c");
-  // a wet stage without a table
-  expect_input_error([&] { parse_scene("[[stage]]\ntype = \"generate\"\n[[stage]]\ntype = \"wet\"\nu_c = 1.0\n", "s", {}); },
-                     "material.table");
+  // a wet stage without a table gets one made for it (material.table = "auto"); its tolerance is checked
+  EXPECT_TRUE(parse_scene("[[stage]]\ntype = \"generate\"\n[[stage]]\ntype = \"wet\"\nu_c = 1.0\n", "s", {}).table.empty());
+  expect_input_error([&] { parse_scene("[material]\ntable_tolerance = 0.5\n[[stage]]\ntype = \"generate\"\n[[stage]]\ntype = \"wet\"\nu_c = 1.0\n", "s", {}); },
+                     "material.table_tolerance");
   expect_input_error([&] { parse_scene("[material]\ntable = \"x.h5\"\n[[stage]]\ntype = \"generate\"\n[[stage]]\ntype = \"wet\"\n", "s", {}); },
                      "stage.1.u_c");
   // munsat-run exits with status 2

@@ -13,15 +13,20 @@
 namespace munsat::runtime {
 
 const std::string& default_scene_text() {
-  static const std::string t = R"(# munsat-run default scene: a small dense packing sheared at constant volume (R = 1).
+  static const std::string t = R"(# munsat-run default scene: one dense packing, dry then wet, sheared at constant volume (R = 1).
 # 1000 nearly monodisperse spheres (radius 12.5 um +- 5 %), glass-like density, E = 100 MPa
-# (overlaps ~ 2e-4 R at 20 kPa), generated as a gas, compacted without friction to p = 20 kPa
-# (a dense packing), then sheared along the strain path of Eq. 6 with R = 1 to ||eps|| = 2 %.
+# (overlaps ~ 2e-4 R at 20 kPa), generated as a gas and compacted dry without friction to p = 20 kPa
+# (a dense packing); then wetted: water on glass (gamma = 0.073 N/m, theta = 0) at the suction
+# u_c = 20 kPa, a bridge at every contact, re-equilibrated at the same total mean stress
+# p = 20 kPa (Eq. 2); then sheared along the strain path of Eq. 6 with R = 1 to ||eps|| = 2 %.
+# The capillary table is made for the scene and cached (material.table omitted = "auto").
 [material]
 density = 2650.0
 young = 1.0e8
 stiffness_ratio = 0.25
 friction_deg = 30.0
+surface_tension = 0.073
+contact_angle = 0.0
 
 [particles]
 count = 1000
@@ -450,8 +455,6 @@ Scene parse_scene(const std::string& text, const std::string& source,
     }
   }
   if (sc.stages.empty()) throw InputError("stage", "(none)", "at least one [[stage]] that is not skipped");
-  if (sc.wet() && sc.table.empty())
-    throw InputError("material.table", "(missing)", "a capillary table file (munsat-tablegen generate) for the wet stages");
   for (std::size_t k = 1; k < sc.stages.size(); ++k)
     if (sc.stages[k].type == StageType::generate)
       throw InputError(sc.stages[k].key + ".type", "\"generate\"", "generate must be the first (not skipped) stage");

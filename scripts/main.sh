@@ -2,8 +2,10 @@
 # The README's main command: install what is missing, build, then
 #  1. munsat-tablegen: generate the default capillary table (water on glass, tables/water_glass.toml),
 #     print its summary and plot F*, V* against the gap for a few suctions;
-#  2. munsat-run: the embedded default scene (1000 spheres, compacted to 20 kPa, sheared along
-#     R = 1 of Eq. 6), its summary (stress, porosity, coordination) and a plot of the stress path.
+#  2. munsat-run: the embedded default scene (1000 spheres compacted dry to 20 kPa, wetted at
+#     u_c = 20 kPa with its capillary table made on demand, sheared along R = 1 of Eq. 6), its
+#     summary (contact stress, capillary stress by Eq. 5 and Eq. 4, Bishop, S_r, porosity,
+#     coordination) and a plot of the stress path and the stress split.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bash "$root/scripts/setup.sh"
@@ -18,10 +20,11 @@ echo "== munsat-tablegen: default table"
 /usr/bin/python3 "$root/scripts/plot_table.py" "$out/water_glass.h5" "$out/bridges.png"
 
 echo "== munsat-run: embedded default scene"
+export MUNSAT_TABLE_CACHE=${MUNSAT_TABLE_CACHE:-$out/table_cache}  # the scene's own table (made once, then reused)
 "$build/runtime/munsat-run" --set "output.dir=\"$out/default_scene\"" --set output.every=250 \
   --set output.progress_interval=2.0
 /usr/bin/python3 "$root/scripts/plot_run.py" "$out/default_scene/timeseries.csv" "$out/default_scene.png"
 
 echo "== main: done"
 echo "   table:       $out/water_glass.h5   (plot $out/bridges.png)"
-echo "   DEM run:     $out/default_scene/timeseries.csv   (plot $out/default_scene.png)"
+echo "   DEM run:     $out/default_scene/timeseries.csv   (plot $out/default_scene.png; its table in $MUNSAT_TABLE_CACHE)"

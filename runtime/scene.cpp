@@ -14,15 +14,20 @@
 namespace munsat::runtime {
 
 const std::string& default_scene_text() {
-  static const std::string t = R"(# munsat-run default scene: a small dense packing sheared at constant volume (R = 1).
+  static const std::string t = R"(# munsat-run default scene: one dense packing, dry then wet, sheared at constant volume (R = 1).
 # 1000 nearly monodisperse spheres (radius 12.5 um +- 5 %), glass-like density, E = 100 MPa
-# (overlaps ~ 2e-4 R at 20 kPa), generated as a gas, compacted without friction to p = 20 kPa
-# (a dense packing), then sheared along the strain path of Eq. 6 with R = 1 to ||eps|| = 2 %.
+# (overlaps ~ 2e-4 R at 20 kPa), generated as a gas and compacted dry without friction to p = 20 kPa
+# (a dense packing); then wetted: water on glass (gamma = 0.073 N/m, theta = 0) at the suction
+# u_c = 20 kPa, a bridge at every contact, re-equilibrated at the same total mean stress
+# p = 20 kPa (Eq. 2); then sheared along the strain path of Eq. 6 with R = 1 to ||eps|| = 2 %.
+# The capillary table is made for the scene and cached (material.table omitted = "auto").
 [material]
 density = 2650.0
 young = 1.0e8
 stiffness_ratio = 0.25
 friction_deg = 30.0
+surface_tension = 0.073
+contact_angle = 0.0
 
 [particles]
 count = 1000
@@ -41,6 +46,11 @@ seed = 1
 type = "compact"
 p = 20.0e3
 friction_deg = 0.0
+
+[[stage]]
+type = "wet"
+u_c = 20.0e3
+p = 20.0e3
 
 [[stage]]
 type = "strain_path"
@@ -307,7 +317,10 @@ Scene parse_scene(const std::string& text, const std::string& source,
     sc.surface_tension = r.num("surface_tension", sc.surface_tension, 0, 1e300, false, true, "> 0 (N/m)");
     sc.contact_angle = r.num("contact_angle", sc.contact_angle, 0, 90, true, false, "[0, 90) degrees");
     sc.table = r.str("table", sc.table);
-    std::string allowed = "density, young, friction_deg, surface_tension, contact_angle, table, normal, tangential, rolling";
+    sc.table_tolerance = r.num("table_tolerance", sc.table_tolerance, 1e-9, 0.1, true, true,
+                               "[1e-9, 0.1] (certified F* error of a table made for the scene)");
+    std::string allowed =
+        "density, young, friction_deg, surface_tension, contact_angle, table, table_tolerance, normal, tangential, rolling";
     ContactChoice& c = sc.contact;
     c.normal = read_law<LawSet<NormalLaws>>(r, "normal", c.normal, c.values, allowed);
     c.tangential = read_law<LawSet<TangentialLaws>>(r, "tangential", c.tangential, c.values, allowed);
@@ -466,8 +479,6 @@ Scene parse_scene(const std::string& text, const std::string& source,
     }
   }
   if (sc.stages.empty()) throw InputError("stage", "(none)", "at least one [[stage]] that is not skipped");
-  if (sc.wet() && sc.table.empty())
-    throw InputError("material.table", "(missing)", "a capillary table file (munsat-tablegen generate) for the wet stages");
   for (std::size_t k = 1; k < sc.stages.size(); ++k)
     if (sc.stages[k].type == StageType::generate)
       throw InputError(sc.stages[k].key + ".type", "\"generate\"", "generate must be the first (not skipped) stage");

@@ -51,7 +51,9 @@ struct Scene {
   ContactChoice contact;           // material.normal / tangential / rolling and the keys those laws read
   double surface_tension = 0.073;  // N/m (capillary bridges, wet stages only)
   double contact_angle = 0.0;      // deg
-  std::string table;               // capillary table (munsat-tablegen generate); loaded only by wet scenes
+  std::string table;               // capillary table (munsat-tablegen generate); "" or "auto": made for the
+                                   // scene and cached (runtime/scene_table.hpp); loaded only by wet scenes
+  double table_tolerance = 1e-5;   // certified F* error of an "auto" table
   bool wet() const { for (const auto& s : stages) if (s.type == StageType::wet) return true; return false; }
   // [particles]
   std::int64_t count = 1000;

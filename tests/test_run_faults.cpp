@@ -221,7 +221,7 @@ TEST(RunFaults, SetWithResumeChangesOnlyTheDocumentedKeys) {
   const std::string ck = dry_checkpoint(cwd);  // step 60: stage 1 (compact) running
   const std::string next = " --stop-after 62 --checkpoint " + (cwd / "n.bin").string() + " --quiet";
   for (const char* ok : {"integrator.threads=1", "output.progress_interval=0", "output.checkpoint_every=10",
-                         "stage.2.rate=5.0"})
+                         "stage.3.rate=5.0"})
     EXPECT_EQ(run_in(cwd, "--resume " + ck + " --set " + ok + next).exit_status, 0) << ok;
   for (const char* refused : {"material.young=2e8", "material.friction_deg=10", "stage.1.p=30e3", "integrator.dt=1e-9",
                               "output.dir=\\\"elsewhere\\\""}) {

@@ -387,6 +387,7 @@ void read_checkpoint(Runner& r, const std::string& path) {
   e.pairs.out.assign(e.pairs.size(), Pairs::Out{});
   e.index_pairs();
   e.invalidate_kinematics();
+  e.list_r_min = e.r_min();  // the radii do not change between list builds
   e.set_friction(e.par.tan_phi);
 }
 

@@ -80,6 +80,9 @@ void Engine::set_capillary_range(double range_m) {
 double Engine::r_max() const {
   return p.size() ? *std::max_element(p.r.begin(), p.r.end()) : 0.0;
 }
+double Engine::r_min() const {
+  return p.size() ? *std::min_element(p.r.begin(), p.r.end()) : 0.0;
+}
 double Engine::r_mean() const {
   if (!p.size()) return 0.0;
   return std::accumulate(p.r.begin(), p.r.end(), 0.0) / static_cast<double>(p.size());
@@ -123,6 +126,7 @@ void Engine::build_list() {
   forces_.forces_at = ForcesAt::kParticles;
   list_r_max = r_max();
   list_skin = skin();
+  list_r_min = r_min();
   build_pairs(p, pairs, H, list_build(), laws_);
   Href = H;
   max_disp = 0.0;

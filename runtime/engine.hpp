@@ -57,6 +57,7 @@ class Engine {
   double max_disp = 0.0;     // max fluctuating displacement since the last build (+inf when one is not finite)
   bool want_sums = true;     // compute the stress / stiffness / unbalanced-force sums in the next force passes
   double list_r_max = 0.0, list_skin = 0.0;  // r_max and skin at the last list build (checkpointed)
+  double list_r_min = 0.0;  // r_min at the last list build (from the radii on restore; the health check)
 
   Engine() { set_params(EngineParams{}); }
   void set_params(const EngineParams& ep);  // also (re)configures the contact laws
@@ -70,6 +71,7 @@ class Engine {
   void update_dt();
   double volume() const { return std::abs(H.determinant()); }
   double r_max() const;
+  double r_min() const;
   double r_mean() const;
   double skin() const { return par.skin_factor * r_mean(); }
 

@@ -10,10 +10,6 @@
 namespace munsat::runtime {
 namespace {
 
-double r_min(const Engine& e) {
-  return e.p.size() ? *std::min_element(e.p.r.begin(), e.p.r.end()) : 0.0;
-}
-
 std::string cause(const Engine& e) {
   const double crit = e.critical_dt();
   const double ratio = crit > 0.0 ? e.dt / crit : 0.0;
@@ -69,7 +65,7 @@ std::string check_time_step(const Engine& e, double fixed_dt) {
 }
 
 void check_health(const Engine& e, bool sums_fresh) {
-  const double bound = e.skin() + 0.5 * r_min(e);
+  const double bound = e.list_skin + 0.5 * e.list_r_min;  // both cached at the last list build
   if (!(e.max_disp <= bound)) {
     if (!std::isfinite(e.max_disp)) fail(e, culprit(e));
     fail(e, culprit(e) + fmt::format(", more than skin + r_min/2 = {:.4g} m (contacts are no longer resolved)", bound));

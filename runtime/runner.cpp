@@ -343,6 +343,7 @@ int Runner::run() {
   wall0_ = last_progress_ = stage_wall0_ = wall_now();
   step_at_progress_ = stage_step0_ = eng.step;
   const std::string ck = checkpoint_path();
+  const bool resumed_after_end = resumed_ && st.finished_all;
   const auto next_stage = [this]() {  // false after the last stage
     ++st.index;
     st.started = false;
@@ -398,8 +399,12 @@ int Runner::run() {
     if (st.stage_step == 20) stage_wall20_ = wall_now();
     progress(*s, false);
   }
-  if (sc.vtk_every > 0) write_vtk();
-  write_checkpoint(ck);
+  // A run resumed from its final checkpoint has every output already: the final frame and the
+  // checkpoint are written once, as in the uninterrupted run.
+  if (!resumed_after_end) {
+    if (sc.vtk_every > 0) write_vtk();
+    write_checkpoint(ck);
+  }
   if (!opt.export_packing.empty()) export_packing(opt.export_packing);
   if (!opt.quiet && !stage_ends_.empty()) print_summary(simd, ck);
   return 0;

@@ -156,6 +156,21 @@ TEST(RunFaults, KillNineAtRandomMomentsThenResumeIsByteIdentical) {
   EXPECT_GE(kills, 3);
 }
 
+// A kill after the final checkpoint is written leaves a finished run: resuming it writes nothing again.
+TEST(RunFaults, ResumeFromTheFinalCheckpointRewritesNothing) {
+  const fs::path work = dir() / "kill";
+  const std::string scene = wet_scene();
+  const fs::path& ref = reference(work, scene);
+  fs::remove_all(work / "out");
+  ASSERT_EQ(munsat::testing::run_cli("cd " + work.string() + " && " + kExe, "scene.toml --quiet").exit_status, 0);
+  const fs::path elsewhere = dir() / "elsewhere";
+  fs::create_directories(elsewhere);
+  const CliResult r = munsat::testing::run_cli("cd " + elsewhere.string() + " && " + kExe,
+                                               "--resume " + (work / "out" / "ck.bin").string() + " --quiet");
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  expect_same_files(ref, work / "out", "resumed after the end");
+}
+
 namespace {
 
 CliResult run_in(const fs::path& cwd, const std::string& args) {

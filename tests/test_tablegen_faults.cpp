@@ -208,7 +208,9 @@ TEST(TablegenFaults, KilledGenerateLeavesNoFileUnderTheFinalName) {
                                                         (dir() / "kill.log").string(), &status);
     if (was_killed) {
       ++killed;
-      EXPECT_FALSE(fs::exists(out)) << "round " << round;
+      // Under the final name there is nothing, or (a kill that landed after the atomic rename, the
+      // table already complete) a whole, valid table: never a partial one.
+      if (fs::exists(out)) EXPECT_NO_THROW(munsat::TableFile t(out)) << "round " << round;
     } else {
       EXPECT_EQ(status, 0);
       EXPECT_NO_THROW(munsat::TableFile t(out));  // completed: a whole, valid table

@@ -332,7 +332,7 @@ Scene parse_scene(const std::string& text, const std::string& source,
   }
   {
     Reader r(subtable(root, "particles"), "particles");
-    sc.count = r.integer("count", sc.count, 1, 100'000'000, "an integer >= 1");
+    sc.count = r.integer("count", sc.count, 1, 100'000'000, "an integer from 1 to 100000000 (10^8)");
     sc.radius_min = r.num("radius_min", sc.radius_min, 0, 1e300, false, true, "> 0 (m)");
     sc.radius_max = r.num("radius_max", std::max(sc.radius_max, sc.radius_min), sc.radius_min, 1e300, true, true,
                           ">= particles.radius_min = " + fmtd(sc.radius_min) + " (m)");
@@ -389,7 +389,7 @@ Scene parse_scene(const std::string& text, const std::string& source,
     sc.dt = r.num("dt", sc.dt, 0, 1e300, true, true, ">= 0 (s); 0 = automatic");
     sc.skin_factor = r.num("skin_factor", sc.skin_factor, 0, 10, false, true, "(0, 10] (times the mean radius)");
     sc.interaction_gap = r.num("interaction_gap", sc.interaction_gap, 0, 1e300, true, true, ">= 0 (m)");
-    sc.threads = r.integer("threads", sc.threads, 0, 4096, "0 (OpenMP default) or >= 1");
+    sc.threads = r.integer("threads", sc.threads, 0, 4096, "0 (OpenMP default) or an integer from 1 to 4096");
     r.finish("damping, dt_fraction, dt, skin_factor, interaction_gap, threads");
   }
   {

@@ -17,37 +17,23 @@
 #include "common/table_reader.hpp"
 #include "tests/cli_runner.hpp"
 #include "tests/fault_support.hpp"
+#include "tests/tablegen_cli_support.hpp"
 
 namespace fs = std::filesystem;
 using munsat::testing::CliResult;
 
 namespace {
 
-const std::string kExe = std::string(MUNSAT_BINARY_DIR) + "/tablegen/munsat-tablegen";
+const std::string& kExe = munsat::testing::kTablegenExe;
 
 CliResult run(const std::string& args) { return munsat::testing::run_cli(kExe, args); }
 
-fs::path dir() {
-  static const fs::path d = fs::temp_directory_path() / ("munsat_test_tablegen_faults_" + std::to_string(getpid()));
-  fs::create_directories(d);
-  return d;
-}
+fs::path dir() { return munsat::testing::scratch_dir("tablegen_faults"); }
 
-const std::string kSpec = R"(
-[material]
-name = "fault water"
-surface_tension = 0.073
-theta_deg = [0.0, 20.0, 40.0, 60.0]
-[grid]
-ustar = [5.0, 20.0, 80.0, 320.0]
-r = [1.0, 1.5, 2.25, 3.375]
-n_gap = 9
-)";
+const std::string kSpec = munsat::testing::small_table_spec("fault water");
 
 std::string spec_file(const std::string& name, const std::string& text) {
-  const std::string p = (dir() / name).string();
-  std::ofstream(p) << text;
-  return p;
+  return munsat::testing::write_spec(dir(), name, text);
 }
 
 // A small table, generated once per test program.

@@ -24,8 +24,7 @@
 
 #include "common/table_lookup.hpp"
 #include "tablegen/bridge_family.hpp"
-#include "tablegen/table_generator.hpp"
-#include "tablegen/table_spec.hpp"
+#include "tests/default_grid_box.hpp"
 
 using namespace munsat;
 
@@ -35,26 +34,12 @@ namespace {
 constexpr double kForceBound = 1e-4;
 constexpr double kVolumeBound = 1e-3;
 
-tablegen::TableSpec default_spec() {
-  return tablegen::load_table_spec(std::string(MUNSAT_SOURCE_DIR) + "/tables/water_glass.toml");
-}
-
-std::vector<double> sub(const std::vector<double>& v, std::size_t first, std::size_t count) {
-  return {v.begin() + long(first), v.begin() + long(std::min(v.size(), first + count))};
-}
+using default_grid::default_spec;
 
 TableData generate_box(std::size_t u0, std::size_t nu, std::size_t t0, std::size_t nt, std::size_t r0, std::size_t nr) {
-  tablegen::TableSpec s = default_spec();
-  s.ustar = sub(s.ustar, u0, nu);
-  s.theta_deg = sub(s.theta_deg, t0, nt);
-  s.r = sub(s.r, r0, nr);
-  tablegen::GenerateOptions opt;
-  opt.progress = false;
-  opt.certify = false;  // the certificate is tested in test_table_certificate
-  opt.threads = 2;
-  tablegen::GenerateSummary sum;
-  TableData t = tablegen::generate_table(s, opt, sum);
-  EXPECT_EQ(sum.invalid_points, 0u);
+  std::size_t invalid = 0;
+  TableData t = default_grid::generate_box(u0, nu, t0, nt, r0, nr, &invalid);
+  EXPECT_EQ(invalid, 0u);
   return t;
 }
 

@@ -1,4 +1,5 @@
-# The LAMMPS styles pair_style capillary/munsat and compute capillary/munsat, built two ways:
+# The LAMMPS styles pair_style capillary/munsat, pair_style gran/hooke/history/capillary/munsat
+# (the contact law and the bridges in one pass) and compute capillary/munsat, built two ways:
 #  * lmp_munsat: an executable on the system's liblammps (Debian's liblammps-dev) with the styles
 #    registered; the few headers liblammps-dev lacks (fix_neigh_history.h, neigh_request.h,
 #    fix_dummy.h) come from the source of exactly that LAMMPS version, extracted by
@@ -15,7 +16,8 @@ set(MUNSAT_LAMMPS_SOURCE_DIR "" CACHE PATH "A LAMMPS source tree with the PLUGIN
 set(MUNSAT_LAMMPS_SIZES "LAMMPS_SMALLBIG" CACHE STRING "The integer sizes of the target LAMMPS (LAMMPS_SMALLBIG, LAMMPS_BIGBIG, LAMMPS_SMALLSMALL)")
 
 set(MUNSAT_LAMMPS_STYLE_SOURCES
-  ${CMAKE_CURRENT_SOURCE_DIR}/pair_capillary_munsat.cpp ${CMAKE_CURRENT_SOURCE_DIR}/compute_capillary_munsat.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/pair_capillary_munsat.cpp ${CMAKE_CURRENT_SOURCE_DIR}/pair_gran_hooke_history_capillary_munsat.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/compute_capillary_munsat.cpp)
 
 # neighbor->add_request() replaced neighbor->request() + NeighRequest flags in later LAMMPS versions
 function(munsat_lammps_api target header_dir)

@@ -44,8 +44,10 @@ ComputeCapillaryMunsat::~ComputeCapillaryMunsat() { delete[] vector; }
 
 void ComputeCapillaryMunsat::init()
 {
-  pair_ = dynamic_cast<PairCapillaryMunsat *>(force->pair_match("capillary/munsat", 1, 0));
-  if (pair_ == nullptr) error->all(FLERR, "compute capillary/munsat requires pair_style capillary/munsat");
+  // capillary/munsat (alone or under hybrid/overlay) or a style with its bridges (gran/hooke/history/capillary/munsat)
+  pair_ = dynamic_cast<PairCapillaryMunsat *>(force->pair_match("capillary/munsat", 0, 0));
+  if (pair_ == nullptr)
+    error->all(FLERR, "compute capillary/munsat requires pair_style capillary/munsat or gran/hooke/history/capillary/munsat");
 }
 
 void ComputeCapillaryMunsat::compute_vector()

@@ -1,5 +1,6 @@
 /* compute ID GROUP capillary/munsat: the muUNSAT capillary measurements of the bridges of
- * pair_style capillary/munsat (alone or under hybrid/overlay), reduced over all ranks.
+ * pair_style capillary/munsat (alone or under hybrid/overlay) or gran/hooke/history/capillary/munsat,
+ * reduced over all ranks.
  *
  * Global vector (SI units; stresses compression positive, (1/V) sum f (x) l with f the force on
  * j by i and l = x_j - x_i, V the box volume; components xx yy zz xy xz yz):

@@ -1,14 +1,17 @@
 // The LAMMPS plugin (for LAMMPS builds with the PLUGIN package): `plugin load munsatplugin.so`
-// registers pair_style capillary/munsat and compute capillary/munsat.
+// registers pair_style capillary/munsat, pair_style gran/hooke/history/capillary/munsat and
+// compute capillary/munsat.
 #include "compute_capillary_munsat.h"
 #include "lammpsplugin.h"
 #include "pair_capillary_munsat.h"
+#include "pair_gran_hooke_history_capillary_munsat.h"
 #include "version.h"
 
 using namespace LAMMPS_NS;
 
 namespace {
 void *make_pair(void *lmp) { return new PairCapillaryMunsat(static_cast<LAMMPS *>(lmp)); }
+void *make_pair_hooke(void *lmp) { return new PairGranHookeHistoryCapillaryMunsat(static_cast<LAMMPS *>(lmp)); }
 void *make_compute(void *lmp, int narg, char **arg)
 {
   return new ComputeCapillaryMunsat(static_cast<LAMMPS *>(lmp), narg, arg);
@@ -26,6 +29,10 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.author = "munsat";
   plugin.creator.v1 = &make_pair;
   plugin.handle = handle;
+  reg(&plugin, lmp);
+  plugin.name = "gran/hooke/history/capillary/munsat";
+  plugin.info = "gran/hooke/history contacts and munsat liquid bridges in one pass";
+  plugin.creator.v1 = &make_pair_hooke;
   reg(&plugin, lmp);
   plugin.style = "compute";
   plugin.name = "capillary/munsat";

@@ -200,7 +200,7 @@ void PairCapillaryMunsat::init_style()
         error->all(FLERR, fmt::format("pair capillary/munsat: list it after the contact style with neighbour history "
                                       "in pair_style hybrid/overlay (fix {} comes later)", modify->fix[k]->id));
     const std::string cmd = "NEIGH_HISTORY_CAPMUNSAT" + std::to_string(instance_me) + " all NEIGH_HISTORY " +
-                            std::to_string(kSizeHistory);
+                            std::to_string(size_history_);
     fix_history_ = dynamic_cast<FixNeighHistory *>(
         modify->replace_fix(("NEIGH_HISTORY_CAPMUNSAT_DUMMY" + std::to_string(instance_me)).c_str(), cmd, 1));
     fix_history_->pair = this;
@@ -241,14 +241,13 @@ void PairCapillaryMunsat::compute(int eflag, int vflag)
   const int newton_pair = force->newton_pair;
   int **firstflag = fix_history_->firstflag;
   double **firstvalue = fix_history_->firstvalue;
-  const double tag = cache_tag_;
 
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     const double xi = x[i][0], yi = x[i][1], zi = x[i][2], ri = radius[i];
     const int *jlist = list->firstneigh[i];
     const int jnum = list->numneigh[i];
-    int *bridge = firstflag[i];
+    int *flag = firstflag[i];
     double *hist = firstvalue[i];
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
@@ -256,26 +255,13 @@ void PairCapillaryMunsat::compute(int eflag, int vflag)
       const double rsq = delx * delx + dely * dely + delz * delz;
       const double rj = radius[j], radsum = ri + rj;
       double *h = hist + kSizeHistory * jj;
-      if (!bridge[jj]) {
-        if (rsq >= radsum * radsum) continue;
-        bridge[jj] = 1;    // touching: a bridge forms
-        h[0] = 1.0;
-        h[2] = 0.0;        // no slot yet
-      }
-      if (h[2] != tag) {   // the curve's slot on this rank, for this scene
-        h[1] = double(slot_of(ri, rj));
-        h[2] = tag;
-      }
-      const munsat_curve &c = curves_[std::size_t(h[1])];
-      const double r = std::sqrt(rsq), gap = r - radsum;
-      if (gap >= c.rupture_distance) {    // rupture: no force, no bridge until the pair touches again
-        bridge[jj] = 0;
-        h[0] = h[1] = h[2] = 0.0;
-        continue;
-      }
+      const bool touching = rsq < radsum * radsum;
+      if (h[0] == 0.0 && !touching) continue;
       // 1/r first: the division then runs beside the curve's evaluation instead of after it
-      const double rinv = 1.0 / r;
-      const double fpair = -munsat_curve_force(&c, gap) * rinv;    // attractive: on i towards j
+      const double r = std::sqrt(rsq), rinv = 1.0 / r;
+      const double fpair = bridge_force_over_r(h, touching, r, rinv, r - radsum, ri, rj);
+      flag[jj] = h[0] != 0.0;
+      if (fpair == 0.0) continue;
       f[i][0] += delx * fpair;
       f[i][1] += dely * fpair;
       f[i][2] += delz * fpair;
@@ -299,7 +285,7 @@ double PairCapillaryMunsat::single(int i, int j, int /*itype*/, int /*jtype*/, d
     const int *jlist = list->firstneigh[i];
     for (int jj = 0; jj < list->numneigh[i]; jj++)
       if ((jlist[jj] & NEIGHMASK) == j) {
-        has_bridge = fix_history_->firstflag[i][jj] != 0;
+        has_bridge = fix_history_->firstvalue[i][size_history_ * jj] != 0.0;
         break;
       }
   }

@@ -57,9 +57,10 @@ class PairCapillaryMunsat : public Pair {
   double surface_tension() const { return gamma_; }
   double contact_angle_deg() const { return theta_deg_; }
   double max_rupture_distance() const { return max_rupture_; }
-  // per-pair history: 1.0 while the pair holds a bridge (with the history flag), then the slot of
-  // its curve in this rank's cache and the cache's tag (rank and generation: a slot is used only
-  // on the rank and with the scene it was made for; elsewhere the curve is looked up by the radii)
+  // per-pair history (the first kSizeHistory values of the pair's FixNeighHistory values): 1.0
+  // while the pair holds a bridge, then the slot of its curve in this rank's cache and the cache's
+  // tag (rank and generation: a slot is used only on the rank and with the scene it was made for;
+  // elsewhere the curve is looked up by the radii)
   static constexpr int kSizeHistory = 3;
 
  protected:
@@ -68,6 +69,13 @@ class PairCapillaryMunsat : public Pair {
   void clear_bridges();
   std::size_t slot_of(double radius_i, double radius_j);
   void table_error(const char *what);
+  // The bridge of the pair (i, j) at distance r (gap = r - radsum) with history h, the pair
+  // touching or not: forms it at contact, breaks it at d_rupt; F/r of the bridge force on i
+  // (attractive: negative, along x_i - x_j), 0 without a bridge.
+  inline double bridge_force_over_r(double *h, bool touching, double r, double rinv, double gap, double ri,
+                                    double rj);
+
+  int size_history_ = kSizeHistory;    // values per pair in FixNeighHistory (a derived style adds its own after these)
 
   std::string table_path_, uc_variable_;
   double gamma_ = 0.0, theta_deg_ = 0.0, uc_ = 0.0, uc_fixed_ = 0.0;
@@ -98,19 +106,40 @@ class PairCapillaryMunsat : public Pair {
 
 namespace LAMMPS_NS {
 
+inline double PairCapillaryMunsat::bridge_force_over_r(double *h, bool touching, double r, double rinv, double gap,
+                                                       double ri, double rj)
+{
+  if (h[0] == 0.0) {
+    if (!touching) return 0.0;
+    h[0] = 1.0;    // touching: a bridge forms
+    h[2] = 0.0;    // no slot yet
+  }
+  if (h[2] != cache_tag_) {    // the curve's slot on this rank, for this scene
+    h[1] = double(slot_of(ri, rj));
+    h[2] = cache_tag_;
+  }
+  const munsat_curve &c = curves_[std::size_t(h[1])];
+  if (gap >= c.rupture_distance) {    // rupture: no force, no bridge until the pair touches again
+    h[0] = h[1] = h[2] = 0.0;
+    return 0.0;
+  }
+  return -munsat_curve_force(&c, gap) * rinv;
+}
+
 template <class F> void PairCapillaryMunsat::for_each_bridge(F &&f)
 {
   double **x = atom->x;
   double *radius = atom->radius;
   const int nlocal = atom->nlocal;
   const int newton = force->newton_pair;
-  int **firstflag = fix_history_->firstflag;
+  double **firstvalue = fix_history_->firstvalue;
+  const int stride = size_history_;
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     const int *jlist = list->firstneigh[i];
-    const int *flag = firstflag[i];
+    const double *hist = firstvalue[i];
     for (int jj = 0; jj < list->numneigh[i]; jj++) {
-      if (!flag[jj]) continue;
+      if (hist[stride * jj] == 0.0) continue;
       const int j = jlist[jj] & NEIGHMASK;
       const double weight = (newton || j < nlocal) ? 1.0 : 0.5;
       f(i, j, x[i], x[j], radius[i], radius[j], weight);

@@ -8,11 +8,13 @@ exported; sheared along R = 1 of Eq. 6 at --rate for --steps steps after --warm 
 bench/wet do (k_n = E R_mean, E = 1e8 Pa, k_t = k_n/4, friction 30 deg, munsat-run's dt).
   LAMMPS dry      gran/hooke/history (lmp_munsat: Debian's liblammps)
   LAMMPS wet      hybrid/overlay gran/hooke/history + capillary/munsat, u_c = u* gamma / R_mean, u* = 20, theta 0
+                  (two passes over the neighbour list)
+  LAMMPS wet1     gran/hooke/history/capillary/munsat: the same forces in one pass
   LIGGGHTS dry    bench/dem/run_bench.py's in.shear (hooke/stiffness, tangential history)
   LIGGGHTS wet    the same + cohesion easo/capillary/viscous (bench/wet/run_wet_bench.py's input: the bridge
                   volume of the u* = 20 bridge at contact)
-Every configuration runs --repeat times, the four codes interleaved in each round; the fastest run of each
-is kept. Wall = LAMMPS's "Loop time" of the timed run. Ratios are formed within this run.
+Every configuration runs --repeat times, all of them interleaved in each round; the report gives every round
+and the ratios within each round (and of the fastest runs). Wall = LAMMPS's "Loop time" of the timed run.
 
 Usage: /usr/bin/python3 bench/lammps/run_lammps_bench.py [--count 4000] [--steps 1000] [--repeat 3]
          [--ranks 1,2] [--build build] [--table out/water_glass.h5] [--work /tmp/munsat_lammps_bench]
@@ -66,7 +68,7 @@ def main():
     ap.add_argument("--young", type=float, default=1e8, help="E of k_n = E R_mean (Pa); the packing's own")
     ap.add_argument("--packing", default="", help="a munsat-run --export-packing file to use instead of preparing one "
                     "(e.g. examples/lammps/run.sh's dense wet packing, with --young 3.5e6)")
-    ap.add_argument("--skip", default="", help="comma list: liggghts")
+    ap.add_argument("--skip", default="", help="comma list of liggghts, wet, wet1")
     ap.add_argument("--results", default=os.path.join(ROOT, "bench", "results"))
     ap.add_argument("--report-only", action="store_true", help="rewrite lammps_bench.md from lammps_bench.json")
     a = ap.parse_args()
@@ -108,7 +110,7 @@ def main():
     # skin: bench/dem's 0.2 R_mean, or the largest rupture distance if larger (capillary/munsat requires it)
     skin_dry = 0.2 * r_mean
 
-    def lammps_cmd(wet, skin, np_):
+    def lammps_cmd(wet, skin, np_):  # wet: 0 dry, 1 hybrid/overlay, 2 one pass
         c = [lmp, "-in", os.path.join(HERE, "in.bench"), "-log", "none", "-echo", "none"]
         for k, v in (("data", data), ("table", a.table), ("wet", int(wet)), ("uc", repr(u_c)), ("kn", repr(kn)),
                      ("kt", repr(0.25 * kn)), ("mu", repr(math.tan(math.radians(30)))), ("dt", repr(dt)),
@@ -117,7 +119,7 @@ def main():
         return (["mpirun", "--oversubscribe", "-np", str(np_)] if np_ > 1 else []) + c
 
     # the wet skin: find the largest rupture distance from capillary/munsat's own check (a run with a tiny skin)
-    probe = subprocess.run(lammps_cmd(True, 1e-12, 1), cwd=a.work, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+    probe = subprocess.run(lammps_cmd(1, 1e-12, 1), cwd=a.work, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                            text=True, env=dict(os.environ, **MPI_ENV))
     m = re.search(r"use a skin >= ([0-9.eE+-]+)", probe.stdout)
     if not m:
@@ -125,17 +127,19 @@ def main():
     d_rupt = float(m.group(1))
     skin_wet = max(skin_dry, 1.0001 * d_rupt)
     configs = []
+    lammps_models = {"dry": 0, "wet": 1, "wet1": 2}
     for np_ in ranks:
-        configs += [("LAMMPS", False, np_), ("LAMMPS", True, np_)]
+        configs += [("LAMMPS", m, np_) for m in lammps_models if m not in skip]
         if "liggghts" not in skip:
-            configs += [("LIGGGHTS", False, np_), ("LIGGGHTS", True, np_)]
+            configs += [("LIGGGHTS", "dry", np_), ("LIGGGHTS", "wet", np_)]
     runs = {c: [] for c in configs}
     loads = []
     for k in range(a.repeat):
-        for (code, wet, np_) in configs:
-            tag = f"{code}_{'wet' if wet else 'dry'}_{np_}_{k}"
+        for (code, model, np_) in configs:
+            tag = f"{code}_{model}_{np_}_{k}"
+            wet = model != "dry"
             if code == "LAMMPS":
-                out, _ = dem.run(lammps_cmd(wet, skin_wet if wet else skin_dry, np_), a.work, env=MPI_ENV,
+                out, _ = dem.run(lammps_cmd(lammps_models[model], skin_wet if wet else skin_dry, np_), a.work, env=MPI_ENV,
                                  log=os.path.join(a.work, tag + ".out"))
                 wall, steps, pair, comm, nc = lammps_timing(out)
             else:
@@ -146,7 +150,7 @@ def main():
                 out, _ = dem.run(cmd, a.work, env=MPI_ENV, log=os.path.join(a.work, tag + ".out"))
                 wall, _, steps, nc, _ = dem.parse_liggghts(out)
                 pair = comm = None
-            runs[(code, wet, np_)].append({"wall_s": wall, "steps": steps, "pair_s": pair, "comm_s": comm,
+            runs[(code, model, np_)].append({"wall_s": wall, "steps": steps, "pair_s": pair, "comm_s": comm,
                                            "contacts": nc, "round": k})
         loads.append(dem.machine_state()[1])
     cmdline = "/usr/bin/python3 bench/lammps/run_lammps_bench.py " + " ".join(sys.argv[1:])
@@ -154,11 +158,14 @@ def main():
            "spheres": n, "u_c_Pa": u_c, "dt_s": dt, "young_Pa": a.young, "kn_N_per_m": kn, "skin_dry_m": skin_dry,
            "skin_wet_m": skin_wet, "largest_rupture_distance_m": d_rupt, "steps": a.steps, "warm": a.warm,
            "rate": a.rate, "ustar": a.ustar, "repeat": a.repeat, "ranks": ranks, "packing": os.path.basename(packing),
-           "runs": [dict(code=c[0], wet=c[1], ranks=c[2], **r) for c, rs in runs.items() for r in rs]}
+           "runs": [dict(code=c[0], model=c[1], ranks=c[2], **r) for c, rs in runs.items() for r in rs]}
     os.makedirs(a.results, exist_ok=True)
     with open(os.path.join(a.results, "lammps_bench.json"), "w") as f:
         json.dump(res, f, indent=1)
     report(res, a.results)
+
+
+MODEL_NAMES = {"dry": "dry", "wet": "wet (hybrid/overlay, two passes)", "wet1": "wet (one pass)"}
 
 
 def report(res, results_dir):
@@ -166,11 +173,12 @@ def report(res, results_dir):
     ranks = res["ranks"]
     configs = []
     for r in res["runs"]:
-        c = (r["code"], r["wet"], r["ranks"])
+        c = (r["code"], r["model"], r["ranks"])
         if c not in configs:
             configs.append(c)
-    best = {c: min((r for r in res["runs"] if (r["code"], r["wet"], r["ranks"]) == c), key=lambda x: x["wall_s"])
-            for c in configs}
+    of = {c: sorted((r for r in res["runs"] if (r["code"], r["model"], r["ranks"]) == c), key=lambda x: x["round"])
+          for c in configs}
+    best = {c: min(of[c], key=lambda x: x["wall_s"]) for c in configs}
     n = res["spheres"]
     loads = "; ".join(str(x) for x in res["load_after_rounds"])
     lines = [f"# LAMMPS capillary/munsat benchmark ({res['started']})", "",
@@ -181,31 +189,46 @@ def report(res, results_dir):
              f"after {res['warm']}, dt = {res['dt_s']:.4g} s, E = {res['young_Pa']:g} Pa, k_n = {res['kn_N_per_m']:.4g} "
              f"N/m; wet: u_c = {res['u_c_Pa']:.6g} Pa (u* = {res['ustar']:g} at R_mean), theta = 0, largest rupture "
              f"distance {res['largest_rupture_distance_m']:.4g} m, so the wet LAMMPS runs need skin "
-             f"{res['skin_wet_m']:.4g} m (dry {res['skin_dry_m']:.4g} m). Best of {res['repeat']} interleaved rounds.", "",
-             "| code | model | ranks | wall (s) | us per sphere-step | Pair (s) | Comm (s) | contacts |",
-             "|---|---|---|---|---|---|---|---|"]
+             f"{res['skin_wet_m']:.4g} m (dry {res['skin_dry_m']:.4g} m). {res['repeat']} interleaved rounds. LAMMPS "
+             "wet: gran/hooke/history and capillary/munsat under pair_style hybrid/overlay (two passes over the "
+             "neighbour list); wet (one pass): gran/hooke/history/capillary/munsat, the same forces.", "",
+             "| code | model | ranks | wall per round (s) | best wall (s) | us per sphere-step (best) | Pair (s, best) | "
+             "Comm (s, best) | contacts |",
+             "|---|---|---|---|---|---|---|---|---|"]
     f = (lambda v: f"{v:.3f}" if v is not None else "-")
     for c in configs:
         b = best[c]
         us = 1e6 * b["wall_s"] / (b["steps"] * n)
-        lines.append(f"| {c[0]} | {'wet' if c[1] else 'dry'} | {c[2]} | {b['wall_s']:.3f} | {us:.3f} | {f(b['pair_s'])} | "
-                     f"{f(b['comm_s'])} | {b['contacts']:.0f} |")
-    lines += ["", "Ratios (best walls of this run):", ""]
-    codes = set(c[0] for c in configs)
+        walls = ", ".join(f"{r['wall_s']:.3f}" for r in of[c])
+        lines.append(f"| {c[0]} | {MODEL_NAMES[c[1]]} | {c[2]} | {walls} | {b['wall_s']:.3f} | {us:.3f} | "
+                     f"{f(b['pair_s'])} | {f(b['comm_s'])} | {b['contacts']:.0f} |")
+    lines += ["", "Ratios (per round, and of the best walls):", ""]
+
+    def ratio(num, den):
+        per = [x["wall_s"] / y["wall_s"] for x, y in zip(of[num], of[den])]
+        return ", ".join(f"{q:.3f}" for q in per), best[num]["wall_s"] / best[den]["wall_s"]
+
     for np_ in ranks:
-        w = best[("LAMMPS", True, np_)]["wall_s"] / best[("LAMMPS", False, np_)]["wall_s"]
-        lines.append(f"* LAMMPS wet/dry at {np_} rank(s): **{w:.3f}**")
-        if "LIGGGHTS" in codes:
-            lw = best[("LIGGGHTS", True, np_)]["wall_s"] / best[("LIGGGHTS", False, np_)]["wall_s"]
-            lines.append(f"* LIGGGHTS wet/dry at {np_} rank(s): {lw:.3f}; LAMMPS wet / LIGGGHTS wet: "
-                         f"{best[('LAMMPS', True, np_)]['wall_s'] / best[('LIGGGHTS', True, np_)]['wall_s']:.3f}")
+        for code, model in (("LAMMPS", "wet"), ("LAMMPS", "wet1"), ("LIGGGHTS", "wet")):
+            if (code, model, np_) in best and (code, "dry", np_) in best:
+                per, b = ratio((code, model, np_), (code, "dry", np_))
+                lines.append(f"* {code} {MODEL_NAMES[model]} / dry at {np_} rank(s): per round {per}; best **{b:.3f}**")
+        if ("LAMMPS", "wet1", np_) in best and ("LAMMPS", "wet", np_) in best:
+            per, b = ratio(("LAMMPS", "wet1", np_), ("LAMMPS", "wet", np_))
+            lines.append(f"* LAMMPS one pass / two passes at {np_} rank(s): per round {per}; best {b:.3f}")
+        for model in ("wet", "wet1"):
+            if ("LAMMPS", model, np_) in best and ("LIGGGHTS", "wet", np_) in best:
+                per, b = ratio(("LAMMPS", model, np_), ("LIGGGHTS", "wet", np_))
+                lines.append(f"* LAMMPS {MODEL_NAMES[model]} / LIGGGHTS wet at {np_} rank(s): per round {per}; best {b:.3f}")
     if len(ranks) > 1:
-        for wet in (False, True):
-            s = best[("LAMMPS", wet, ranks[0])]["wall_s"] / best[("LAMMPS", wet, ranks[-1])]["wall_s"]
-            lines.append(f"* LAMMPS {'wet' if wet else 'dry'}: {ranks[-1]} ranks are {s:.2f}x as fast as {ranks[0]}")
+        for model in ("dry", "wet", "wet1"):
+            if ("LAMMPS", model, ranks[0]) in best and ("LAMMPS", model, ranks[-1]) in best:
+                s = best[("LAMMPS", model, ranks[0])]["wall_s"] / best[("LAMMPS", model, ranks[-1])]["wall_s"]
+                lines.append(f"* LAMMPS {MODEL_NAMES[model]}: {ranks[-1]} ranks are {s:.2f}x as fast as {ranks[0]}")
     with open(os.path.join(results_dir, "lammps_bench.md"), "w") as out:
         out.write("\n".join(lines) + "\n")
     print("\n".join(lines))
+
 
 if __name__ == "__main__":
     main()

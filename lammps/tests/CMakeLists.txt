@@ -1,7 +1,7 @@
 # GoogleTest programs running lmp_munsat (under mpirun for the MPI tests) on small inputs.
 include(GoogleTest)
 find_program(MUNSAT_MPIEXEC NAMES mpirun mpiexec REQUIRED)
-foreach(name test_lammps_pair test_lammps_mpi)
+foreach(name test_lammps_pair test_lammps_mpi test_lammps_dense)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE munsat_capillary munsat_tablegen GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${MUNSAT_SOURCE_ROOT})

@@ -19,15 +19,20 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kR1 = 11.5e-6, kR2 = 12.5e-6, kTheta = 15.0;
 
-std::string header(const std::string& table, const std::string& pair_args, double skin) {
+// Two spheres (R1 at the origin, R2 on +x, 1e-8 m overlap) under PAIR_STYLE (the whole line's arguments).
+std::string header_style(const std::string& pair_style, double skin) {
   return "units si\natom_style sphere\natom_modify map array\nboundary p p p\n"
          "region box block -1e-4 1e-4 -1e-4 1e-4 -1e-4 1e-4\ncreate_box 1 box\n"
          "create_atoms 1 single 0 0 0\ncreate_atoms 1 single " + lammps_test::exact(kR1 + kR2 - 1e-8) + " 0 0\n"
          "set atom 1 diameter " + lammps_test::exact(2 * kR1) + "\nset atom 2 diameter " + lammps_test::exact(2 * kR2) +
          "\nset group all density 2650\n"
-         "pair_style capillary/munsat " + table + " " + pair_args + "\npair_coeff * *\n"
+         "pair_style " + pair_style + "\npair_coeff * *\n"
          "neighbor " + lammps_test::exact(skin) + " bin\nneigh_modify delay 0 every 1 check yes\ncomm_modify vel yes\n"
          "compute pl all pair/local force\ncompute fs all reduce sum c_pl\nthermo_style custom step c_fs\n";
+}
+
+std::string header(const std::string& table, const std::string& pair_args, double skin) {
+  return header_style("capillary/munsat " + table + " " + pair_args, skin);
 }
 
 struct Lib {
@@ -122,6 +127,33 @@ TEST(LammpsPair, ForceEqualsLibraryAndQueryAndBridgeLifeCycle) {
               worst_lib, worst_query);
 }
 
+// gran/hooke/history/capillary/munsat on two spheres at rest: overlapping, the Hookean spring
+// k_n (R1 + R2 - |l|) plus the bridge at contact; apart, the bridge alone (the library's force);
+// single() the same central force.
+TEST(LammpsPair, OnePassStyleAddsTheHookeanContactToTheBridge) {
+  const Lib lib;
+  const double kn = 1250.0, d_rupt = lib.rupture();
+  std::string in = header_style("gran/hooke/history/capillary/munsat " + lammps_test::exact(kn) + " NULL 2e6 NULL 0.5 1 " +
+                                    wet_test::table_path() + " 0.073 15 " + lammps_test::exact(wet_test::kUc),
+                                2.0 * d_rupt);
+  const std::vector<double> gaps = {-1e-8, -2e-7, 0.3 * d_rupt, 0.9 * d_rupt};
+  for (double g : gaps)
+    in += "set atom 2 x " + lammps_test::exact(kR1 + kR2 + g) + "\nrun 0 post no\n"
+          "print \"F $(fx[2]:%.17g) $(fx[1]:%.17g) $(c_fs:%.17g)\" append forces.txt screen no\n";
+  const auto dir = lammps_test::run_dir("pair_one_pass");
+  const auto res = lammps_test::run_lammps(dir, in, 1);
+  ASSERT_EQ(res.exit_status, 0) << res.err << munsat::testing::slurp(dir / "log.lammps");
+  const auto rows = lammps_test::keyed_rows(dir / "forces.txt")["F"];
+  ASSERT_EQ(rows.size(), gaps.size());
+  for (std::size_t k = 0; k < gaps.size(); ++k) {
+    const double gap = (kR1 + kR2 + gaps[k]) - (kR1 + kR2);  // as LAMMPS computes it
+    const double expect = (gap < 0 ? -kn * gap : 0.0) - lib.force(gap);  // on sphere 2, along +x
+    EXPECT_EQ(rows[k][1], -rows[k][0]) << "gap " << gap;
+    EXPECT_LE(rel(rows[k][0], expect), 1e-12) << "gap " << gap << ": LAMMPS " << rows[k][0] << " expected " << expect;
+    EXPECT_LE(rel(rows[k][2], expect), 1e-12) << "single() at gap " << gap;
+  }
+}
+
 TEST(LammpsPair, BadInputStopsWithAMessage) {
   struct Case {
     std::string pair_args, table, expect;
@@ -137,6 +169,21 @@ TEST(LammpsPair, BadInputStopsWithAMessage) {
       {"0.073 15 116800", t, "neighbor skin", 1e-7},  // skin below the rupture distance
       {"0.073 15 v_nothere", t, "variable nothere", 1e-5},
   };
+  // the one-pass style: the contact law's arguments, then capillary/munsat's
+  const std::vector<std::pair<std::string, std::string>> one_pass = {
+      {"-1 NULL 0 NULL 0.5 1", "KN = -1"},
+      {"1250 NULL 0 NULL -0.5 1", "XMU = -0.5"},
+      {"1250 NULL 0 NULL 0.5 2", "DAMPFLAG = 2"},
+      {"1250 NULL 0 NULL 0.5", "expected KN KT GAMMAN GAMMAT XMU DAMPFLAG"},
+  };
+  for (const auto& [args, expect] : one_pass) {
+    const auto dir = lammps_test::run_dir("pair_bad_input");
+    const auto res = lammps_test::run_lammps(
+        dir, header_style("gran/hooke/history/capillary/munsat " + args + " " + t + " 0.073 15 116800", 1e-5) + "run 0\n", 1);
+    const std::string log = munsat::testing::slurp(dir / "log.lammps") + res.err + res.out;
+    EXPECT_NE(res.exit_status, 0) << args;
+    EXPECT_NE(log.find(expect), std::string::npos) << "expected '" << expect << "' in:\n" << log;
+  }
   for (const Case& c : cases) {
     const auto dir = lammps_test::run_dir("pair_bad_input");
     const auto res = lammps_test::run_lammps(dir, header(c.table, c.pair_args, c.skin) + "run 0\n", 1);

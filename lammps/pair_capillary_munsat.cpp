@@ -59,6 +59,7 @@ void PairCapillaryMunsat::clear_bridges()
   for (munsat_bridge *b : handles_) munsat_bridge_close(b);
   handles_.clear();
   curves_.clear();
+  contact_force_.clear();
   slots_.clear();
   ++generation_;
   cache_tag_ = comm->me + double(comm->nprocs) * double(generation_);
@@ -228,6 +229,9 @@ std::size_t PairCapillaryMunsat::slot_of(double ri, double rj)
                                   munsat_last_error()));
   handles_.push_back(b);
   curves_.push_back(c);
+  // munsat_curve_force clamps x = (D*_rupt - D/R2) R2/(d_rupt - d_min) to x_max; x grows as D
+  // falls, so if it reaches x_max at D = 0, every D <= 0 (a touching pair) gives F(0) bitwise
+  contact_force_.push_back(c.rupture_gap_star * c.inv_range >= c.x_max ? munsat_curve_force(&c, 0.0) : -1.0);
   slots_.emplace(key, handles_.size() - 1);
   return handles_.size() - 1;
 }

@@ -229,9 +229,17 @@ std::size_t PairCapillaryMunsat::slot_of(double ri, double rj)
                                   munsat_last_error()));
   handles_.push_back(b);
   curves_.push_back(c);
-  // munsat_curve_force clamps x = (D*_rupt - D/R2) R2/(d_rupt - d_min) to x_max; x grows as D
-  // falls, so if it reaches x_max at D = 0, every D <= 0 (a touching pair) gives F(0) bitwise
-  contact_force_.push_back(c.rupture_gap_star * c.inv_range >= c.x_max ? munsat_curve_force(&c, 0.0) : -1.0);
+  // munsat_curve_force clamps x = (D*_rupt - D/R2) R2/(d_rupt - d_min) to x_max, and x grows as D
+  // falls (also as rounded): from the first D <= 0 where x reaches x_max (D = 0, or, when the
+  // rounding of d_rupt/R2 and its inverse range leaves x(0) an ulp short, an overlap of 1e-12 R2),
+  // every smaller D gives bitwise the same force
+  ContactForce cf{0.0, -HUGE_VAL};
+  for (const double d : {0.0, -1e-12 * std::max(ri, rj)})
+    if ((c.rupture_gap_star - d * c.inv_r2) * c.inv_range >= c.x_max) {
+      cf = {munsat_curve_force(&c, d), d};
+      break;
+    }
+  contact_force_.push_back(cf);
   slots_.emplace(key, handles_.size() - 1);
   return handles_.size() - 1;
 }

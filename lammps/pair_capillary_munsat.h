@@ -60,10 +60,10 @@ class PairCapillaryMunsat : public Pair {
   // per-pair history (the first kSizeHistory values of the pair's FixNeighHistory values): 1.0
   // while the pair holds a bridge, then the slot of its curve in this rank's cache and the cache's
   // tag (rank and generation: a slot is used only on the rank and with the scene it was made for;
-  // elsewhere the curve is looked up by the radii), then the curve's force at contact (N), the
-  // force of every gap <= 0 (-1 if the curve is not flat there), so that a touching pair's bridge
-  // reads no curve
-  static constexpr int kSizeHistory = 4;
+  // elsewhere the curve is looked up by the radii), then the curve's force at contact (N) and the
+  // gap (m) at and below which the curve gives exactly that force (0 or just below; -inf if
+  // none): a touching pair's bridge reads no curve
+  static constexpr int kSizeHistory = 5;
 
  protected:
   void allocate();
@@ -93,7 +93,10 @@ class PairCapillaryMunsat : public Pair {
   std::unordered_map<std::pair<std::uint64_t, std::uint64_t>, std::size_t, RadiiHash> slots_;
   std::vector<munsat_bridge *> handles_;
   std::vector<munsat_curve> curves_;
-  std::vector<double> contact_force_;    // per slot: the force at every gap <= 0, or -1
+  struct ContactForce {
+    double force, gap_max;    // F (N) at every gap <= gap_max (m)
+  };
+  std::vector<ContactForce> contact_force_;    // per slot
   long generation_ = 1;
   double cache_tag_ = -1.0;   // comm->me + nprocs * generation_ (>= 1; 0 in a history means no slot)
   class FixDummy *fix_dummy_ = nullptr;
@@ -121,12 +124,13 @@ inline double PairCapillaryMunsat::bridge_force_over_r(double *h, bool touching,
     const std::size_t slot = slot_of(ri, rj);
     h[1] = double(slot);
     h[2] = cache_tag_;
-    h[3] = contact_force_[slot];
+    h[3] = contact_force_[slot].force;
+    h[4] = contact_force_[slot].gap_max;
   }
-  if (touching && h[3] >= 0.0) return -h[3] * rinv;    // gap <= 0: the force at contact
+  if (gap <= h[4]) return -h[3] * rinv;    // touching: the force at contact
   const munsat_curve &c = curves_[std::size_t(h[1])];
   if (gap >= c.rupture_distance) {    // rupture: no force, no bridge until the pair touches again
-    h[0] = h[1] = h[2] = h[3] = 0.0;
+    h[0] = h[1] = h[2] = h[3] = h[4] = 0.0;
     return 0.0;
   }
   return -munsat_curve_force(&c, gap) * rinv;

@@ -26,6 +26,7 @@ import json
 import math
 import os
 import re
+import statistics
 import subprocess
 import sys
 
@@ -41,7 +42,8 @@ MPI_ENV = dict(wetbench.MPI_ENV, OMP_NUM_THREADS="1")
 
 
 def lammps_timing(out):
-    """(wall of the last run, its steps, the Pair and Comm times of its breakdown, the last contact count)."""
+    """(wall of the last run, its steps, the Pair and Comm times of its breakdown, the last contact count,
+    the CPU share LAMMPS reports for it, %)."""
     loops = re.findall(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps", out)
     if len(loops) < 2:
         raise SystemExit("LAMMPS output without two 'Loop time' lines:\n" + out[-2000:])
@@ -50,7 +52,8 @@ def lammps_timing(out):
     block = out[:out.rfind("Loop time")]
     rows = re.findall(r"^\s*(\d+)\s+(\d+)\s+([0-9.eE+-]+)\s+([0-9.eE+-]+)\s*$", block, re.M)
     nc = float(rows[-1][3]) / 2 if rows else float("nan")
-    return float(loops[-1][0]), int(loops[-1][2]), sec.get("Pair"), sec.get("Comm"), nc
+    cpu = re.findall(r"([0-9.]+)% CPU use", out)
+    return float(loops[-1][0]), int(loops[-1][2]), sec.get("Pair"), sec.get("Comm"), nc, float(cpu[-1]) if cpu else None
 
 
 def main():
@@ -141,7 +144,7 @@ def main():
             if code == "LAMMPS":
                 out, _ = dem.run(lammps_cmd(lammps_models[model], skin_wet if wet else skin_dry, np_), a.work, env=MPI_ENV,
                                  log=os.path.join(a.work, tag + ".out"))
-                wall, steps, pair, comm, nc = lammps_timing(out)
+                wall, steps, pair, comm, nc, cpu_pct = lammps_timing(out)
             else:
                 inp = wet_lig if wet else dry_lig
                 cmd = ["liggghts", "-in", os.path.basename(inp), "-log", f"log.{tag}", "-echo", "none"]
@@ -149,9 +152,9 @@ def main():
                     cmd = ["mpirun", "--oversubscribe", "-np", str(np_)] + cmd
                 out, _ = dem.run(cmd, a.work, env=MPI_ENV, log=os.path.join(a.work, tag + ".out"))
                 wall, _, steps, nc, _ = dem.parse_liggghts(out)
-                pair = comm = None
+                pair = comm = cpu_pct = None
             runs[(code, model, np_)].append({"wall_s": wall, "steps": steps, "pair_s": pair, "comm_s": comm,
-                                           "contacts": nc, "round": k})
+                                           "contacts": nc, "round": k, "cpu_pct": cpu_pct})
         loads.append(dem.machine_state()[1])
     cmdline = "/usr/bin/python3 bench/lammps/run_lammps_bench.py " + " ".join(sys.argv[1:])
     res = {"started": started, "command": cmdline, "cpu": cpu, "load_before": load0, "load_after_rounds": loads,
@@ -166,6 +169,10 @@ def main():
 
 
 MODEL_NAMES = {"dry": "dry", "wet": "wet (hybrid/overlay, two passes)", "wet1": "wet (one pass)"}
+
+
+def model_name(code, model):
+    return MODEL_NAMES[model] if code == "LAMMPS" else model
 
 
 def report(res, results_dir):
@@ -192,27 +199,28 @@ def report(res, results_dir):
              f"{res['skin_wet_m']:.4g} m (dry {res['skin_dry_m']:.4g} m). {res['repeat']} interleaved rounds. LAMMPS "
              "wet: gran/hooke/history and capillary/munsat under pair_style hybrid/overlay (two passes over the "
              "neighbour list); wet (one pass): gran/hooke/history/capillary/munsat, the same forces.", "",
-             "| code | model | ranks | wall per round (s) | best wall (s) | us per sphere-step (best) | Pair (s, best) | "
+             "| code | model | ranks | wall per round (s; LAMMPS: its CPU share) | best wall (s) | us per sphere-step (best) | Pair (s, best) | "
              "Comm (s, best) | contacts |",
              "|---|---|---|---|---|---|---|---|---|"]
     f = (lambda v: f"{v:.3f}" if v is not None else "-")
     for c in configs:
         b = best[c]
         us = 1e6 * b["wall_s"] / (b["steps"] * n)
-        walls = ", ".join(f"{r['wall_s']:.3f}" for r in of[c])
-        lines.append(f"| {c[0]} | {MODEL_NAMES[c[1]]} | {c[2]} | {walls} | {b['wall_s']:.3f} | {us:.3f} | "
+        walls = ", ".join(f"{r['wall_s']:.3f}" + (f" ({r['cpu_pct']:.0f} %)" if r.get("cpu_pct") else "") for r in of[c])
+        lines.append(f"| {c[0]} | {model_name(c[0], c[1])} | {c[2]} | {walls} | {b['wall_s']:.3f} | {us:.3f} | "
                      f"{f(b['pair_s'])} | {f(b['comm_s'])} | {b['contacts']:.0f} |")
-    lines += ["", "Ratios (per round, and of the best walls):", ""]
+    lines += ["", "Ratios of walls within each round (median), and of the best walls:", ""]
 
     def ratio(num, den):
         per = [x["wall_s"] / y["wall_s"] for x, y in zip(of[num], of[den])]
-        return ", ".join(f"{q:.3f}" for q in per), best[num]["wall_s"] / best[den]["wall_s"]
+        return (", ".join(f"{q:.3f}" for q in per) + f" (median {statistics.median(per):.3f})",
+                best[num]["wall_s"] / best[den]["wall_s"])
 
     for np_ in ranks:
         for code, model in (("LAMMPS", "wet"), ("LAMMPS", "wet1"), ("LIGGGHTS", "wet")):
             if (code, model, np_) in best and (code, "dry", np_) in best:
                 per, b = ratio((code, model, np_), (code, "dry", np_))
-                lines.append(f"* {code} {MODEL_NAMES[model]} / dry at {np_} rank(s): per round {per}; best **{b:.3f}**")
+                lines.append(f"* {code} {model_name(code, model)} / dry at {np_} rank(s): per round {per}; best {b:.3f}")
         if ("LAMMPS", "wet1", np_) in best and ("LAMMPS", "wet", np_) in best:
             per, b = ratio(("LAMMPS", "wet1", np_), ("LAMMPS", "wet", np_))
             lines.append(f"* LAMMPS one pass / two passes at {np_} rank(s): per round {per}; best {b:.3f}")

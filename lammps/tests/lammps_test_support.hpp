@@ -3,9 +3,11 @@
 // directory, and reading what it printed.
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <sstream>
 #include <string>
@@ -65,6 +67,43 @@ inline std::string exact(double x) {
   char b[40];
   std::snprintf(b, sizeof b, "%.17g", x);
   return b;
+}
+
+// A LAMMPS data file (atom_style sphere, density 2650 kg/m^3) of an fcc lattice of n^3 cells of
+// edge a (m) in a periodic cube, the diameter of atom `id` (from 1) by diameter(id); with
+// `velocities`, the velocity (sin 7.1 id, cos 3.3 id, sin(5.7 id + 1)) m/s. A data file, so that
+// atom ids do not depend on the rank count (create_atoms numbers by rank).
+inline void write_fcc_data(const fs::path& file, int n, double a, const std::function<double(int)>& diameter,
+                           bool velocities) {
+  const double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
+  std::ofstream f(file);
+  f << "fcc wet packing\n\n" << 4 * n * n * n << " atoms\n1 atom types\n\n";
+  for (const char* ax : {"x", "y", "z"}) f << "0 " << exact(n * a) << " " << ax << "lo " << ax << "hi\n";
+  f << "\nAtoms # sphere\n\n";
+  int id = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k)
+        for (const auto& b : basis) {
+          ++id;
+          f << id << " 1 " << exact(diameter(id)) << " 2650 " << exact((i + b[0]) * a) << " " << exact((j + b[1]) * a)
+            << " " << exact((k + b[2]) * a) << "\n";
+        }
+  if (!velocities) return;
+  f << "\nVelocities\n\n";
+  for (int q = 1; q <= id; ++q)
+    f << q << " " << exact(std::sin(7.1 * q)) << " " << exact(std::cos(3.3 * q)) << " " << exact(std::sin(5.7 * q + 1))
+      << " 0 0 0\n";
+}
+
+// Frobenius norm of the symmetric tensor (xx yy zz xy xz yz) at s[k0..k0+5], of a - b if b given.
+inline double frobenius6(const std::vector<double>& a, int k0, const std::vector<double>* b = nullptr) {
+  double q = 0;
+  for (int k = 0; k < 6; ++k) {
+    const double v = a[k0 + k] - (b ? (*b)[k0 + k] : 0.0);
+    q += (k < 3 ? 1.0 : 2.0) * v * v;
+  }
+  return std::sqrt(q);
 }
 
 }  // namespace lammps_test

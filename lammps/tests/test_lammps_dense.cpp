@@ -35,23 +35,8 @@ std::string dense_table() { return default_grid::box_table_file(8, 7, 0, 6, 0, 6
 // 500 spheres on an fcc lattice of nearest distance 2 R_mean, radii R_mean (1 +- 2 %) by atom id:
 // about half the neighbour pairs overlap (by up to 2 % of R), the rest are apart (no bridge yet).
 void write_packing(const fs::path& file) {
-  const double a = 2.0 * kRmean * std::sqrt(2.0);
-  const int n = 5;
-  const double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
-  std::ofstream f(file);
-  f << "fcc dense wet packing\n\n" << 4 * n * n * n << " atoms\n1 atom types\n\n";
-  for (const char* ax : {"x", "y", "z"}) f << "0 " << lammps_test::exact(n * a) << " " << ax << "lo " << ax << "hi\n";
-  f << "\nAtoms # sphere\n\n";
-  int id = 0;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j)
-      for (int k = 0; k < n; ++k)
-        for (const auto& b : basis) {
-          ++id;
-          f << id << " 1 " << lammps_test::exact(2.0 * kRmean * (1 + 0.02 * std::sin(12.9898 * id))) << " 2650 "
-            << lammps_test::exact((i + b[0]) * a) << " " << lammps_test::exact((j + b[1]) * a) << " "
-            << lammps_test::exact((k + b[2]) * a) << "\n";
-        }
+  lammps_test::write_fcc_data(file, 5, 2.0 * kRmean * std::sqrt(2.0),
+                              [](int id) { return 2.0 * kRmean * (1 + 0.02 * std::sin(12.9898 * id)); }, false);
 }
 
 struct DenseRun {
@@ -107,15 +92,7 @@ DenseRun run_dense(const std::string& tag, bool one_pass, int ranks, const std::
   return r;
 }
 
-// Frobenius norm of the symmetric tensor (xx yy zz xy xz yz) at s[k0..k0+5], of a - b if b given
-double frob(const std::vector<double>& a, int k0, const std::vector<double>* b = nullptr) {
-  double q = 0;
-  for (int k = 0; k < 6; ++k) {
-    const double v = a[k0 + k] - (b ? (*b)[k0 + k] : 0.0);
-    q += (k < 3 ? 1.0 : 2.0) * v * v;
-  }
-  return std::sqrt(q);
-}
+using lammps_test::frobenius6;
 
 }  // namespace
 
@@ -187,9 +164,9 @@ TEST(LammpsDense, OnePassEqualsHybridOverlay) {
       ASSERT_EQ(a[0], b[0]);
       EXPECT_EQ(a[1], b[1]) << "bridge count at step " << a[0] << ", " << what;
       for (int k0 : {5, 11, 17, 24}) {  // Eq. 5 (real and bridge lengths), Eq. 4, the whole pair stress
-        const double n = frob(a, k0);
+        const double n = frobenius6(a, k0);
         ASSERT_GT(n, 0.0);
-        const double rel = frob(a, k0, &b) / n;
+        const double rel = frobenius6(a, k0, &b) / n;
         worst_stress = std::max(worst_stress, rel);
         EXPECT_LE(rel, 1e-12) << "tensor at column " << k0 << ", step " << a[0] << ", " << what;
       }

@@ -19,31 +19,10 @@ namespace fs = std::filesystem;
 constexpr int kSteps = 300, kEvery = 25;
 
 // 864 spheres of an fcc lattice 4 % apart (radii 12-13 um and velocities of ~1 m/s by atom id), a
-// lattice plane on every subdomain boundary of 2 and 4 ranks so that atoms migrate at once. A data
-// file, so that atom ids do not depend on the rank count (create_atoms numbers by rank).
+// lattice plane on every subdomain boundary of 2 and 4 ranks so that atoms migrate at once.
 void write_packing(const fs::path& file) {
-  const double a = 2.5e-5 * 1.04 * std::sqrt(2.0);
-  const int n = 6;
-  const double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
-  std::ofstream f(file);
-  f << "fcc wet packing\n\n" << 4 * n * n * n << " atoms\n1 atom types\n\n";
-  for (const char* ax : {"x", "y", "z"})
-    f << "0 " << lammps_test::exact(n * a) << " " << ax << "lo " << ax << "hi\n";
-  f << "\nAtoms # sphere\n\n";
-  int id = 0;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j)
-      for (int k = 0; k < n; ++k)
-        for (const auto& b : basis) {
-          ++id;
-          f << id << " 1 " << lammps_test::exact(2.5e-5 * (1 + 0.04 * std::sin(12.9898 * id))) << " 2650 "
-            << lammps_test::exact((i + b[0]) * a) << " " << lammps_test::exact((j + b[1]) * a) << " "
-            << lammps_test::exact((k + b[2]) * a) << "\n";
-        }
-  f << "\nVelocities\n\n";
-  for (int q = 1; q <= id; ++q)
-    f << q << " " << lammps_test::exact(std::sin(7.1 * q)) << " " << lammps_test::exact(std::cos(3.3 * q)) << " "
-      << lammps_test::exact(std::sin(5.7 * q + 1)) << " 0 0 0\n";
+  lammps_test::write_fcc_data(file, 6, 2.5e-5 * 1.04 * std::sqrt(2.0),
+                              [](int id) { return 2.5e-5 * (1 + 0.04 * std::sin(12.9898 * id)); }, true);
 }
 
 // Linear contacts (k_n = E R, E = 1e8 Pa, k_t = k_n/4, friction 30 deg) under the bridges; strain
@@ -98,15 +77,7 @@ LammpsRun run(const fs::path& data, int ranks, const std::string& newton) {
   return r;
 }
 
-// Frobenius norm of the symmetric tensor (xx yy zz xy xz yz) at s[k0..k0+5], of a - b if b given
-double frob(const std::vector<double>& a, int k0, const std::vector<double>* b = nullptr) {
-  double q = 0;
-  for (int k = 0; k < 6; ++k) {
-    const double v = a[k0 + k] - (b ? (*b)[k0 + k] : 0.0);
-    q += (k < 3 ? 1.0 : 2.0) * v * v;
-  }
-  return std::sqrt(q);
-}
+using lammps_test::frobenius6;
 
 }  // namespace
 
@@ -167,9 +138,9 @@ TEST(LammpsMpi, RanksAndNewtonGiveTheSameForcesAndStresses) {
       EXPECT_LE(std::abs(a[2] - b[2]), 1e-10 * std::abs(a[2])) << "water volume at step " << a[0];
       // Eq. 5 (real and bridge branch lengths), Eq. 4, the contact stress
       for (int k0 : {5, 11, 17, 24}) {
-        const double n = frob(a, k0);
+        const double n = frobenius6(a, k0);
         if (n == 0) continue;
-        const double rel = frob(a, k0, &b) / n;
+        const double rel = frobenius6(a, k0, &b) / n;
         worst_stress = std::max(worst_stress, rel);
         EXPECT_LE(rel, 1e-10) << "tensor at column " << k0 << ", step " << a[0] << ", " << v.ranks << " ranks newton " << v.newton;
       }

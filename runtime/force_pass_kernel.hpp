@@ -169,8 +169,11 @@ struct BlockFlush {
   SphereLoad* __restrict loads;
   int simd;
 
+  // Not inlined into the pair pass: inlined, the pass's loop ran out of registers and kept its
+  // counters and the cell matrix on the stack (4 % more instructions in the wet force pass).
   template <bool Diag>
-  void operator()(Block& blk, force_pass_detail::ChunkWork& w, const force_pass_detail::BlockConsts& bc) const {
+  __attribute__((noinline)) void operator()(Block& blk, force_pass_detail::ChunkWork& w,
+                                            const force_pass_detail::BlockConsts& bc) const {
     const int cnt = w.cnt;
     // wet: the slots of the bridges at a gap, listed without a data-dependent branch (about one
     // kept slot in ten, at random: a test per slot was a mispredicted branch)
@@ -355,15 +358,19 @@ struct PairPass {
   static constexpr bool kWet = Model::capillary_type::active;
   const Model& model;
   Pairs& pairs;
-  const PackedPosition* __restrict pos;
-  double h00, h01, h02, h10, h11, h12, h20, h21, h22;  // H
+  const PackedPosition* __restrict positions;
+  double cell[9];  // H, row by row
 
   void operator()(std::size_t a0, std::size_t a1, force_pass_detail::Block& blk, force_pass_detail::ChunkWork& w,
                   const BlockFlush<Model, Stress>& flush, const force_pass_detail::BlockConsts& bc) const {
+    // the pass's members and the pair arrays as locals: the byte stores into the block may alias
+    // anything reached through `this` or `pairs`, which would be reloaded after each of them
+    const PackedPosition* __restrict pos = positions;
+    const double h00 = cell[0], h01 = cell[1], h02 = cell[2], h10 = cell[3], h11 = cell[4], h12 = cell[5],
+                 h20 = cell[6], h21 = cell[7], h22 = cell[8];
     const std::int32_t* __restrict ioff = pairs.ioff.data();
     const Pairs::PartnerImage* __restrict partner = pairs.partner.data();
     std::uint8_t* __restrict touch = pairs.touching.data();
-    // (locals: the byte stores into the block may alias anything reached through `pairs`)
     [[maybe_unused]] const std::uint8_t* __restrict bridge = pairs.bridge.data();
     [[maybe_unused]] const BridgeHot* __restrict hot = pairs.capillary.hot.data();
     [[maybe_unused]] bool form_on_contact = false;
@@ -475,8 +482,8 @@ void ForcePass::kernel(const Model& model, Particles& p, Pairs& pairs, const Cel
   PackedVelocity* __restrict KV = kin.vel.data();
   SphereLoad* __restrict LD = loads.data();
   const BlockFlush<Model, Stress> flush{model, pairs, KV, LD, simd_level()};
-  const PairPass<Model, Stress, Diag> pass{model, pairs, KP, H(0, 0), H(0, 1), H(0, 2), H(1, 0), H(1, 1),
-                                           H(1, 2), H(2, 0), H(2, 1), H(2, 2)};
+  const PairPass<Model, Stress, Diag> pass{
+      model, pairs, KP, {H(0, 0), H(0, 1), H(0, 2), H(1, 0), H(1, 1), H(1, 2), H(2, 0), H(2, 1), H(2, 2)}};
   const auto weights = chunk_weights(pairs);
 #pragma omp parallel if (n > 1000)
   {

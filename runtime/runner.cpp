@@ -178,6 +178,13 @@ void Runner::progress(const StageSpec& s, bool force) {
     for (int k = 0; k < 3; ++k) err = std::max(err, std::abs(S(k, k) - st.target_p) / st.target_p);
     what = fmt::format("p {:.3f} kPa  stress err {:.2e}  unbal {:.2e}  porosity {:.4f}", p / 1e3, err, eng.unbalanced,
                        eng.porosity());
+    // the stage's own convergence measure (stage_done: both below their tolerances), and its max_steps
+    const double c = std::max(eng.unbalanced / s.unbalanced_tol, err / s.stress_tol);
+    const double trend = eta_.steps_left(st.index, eng.step, c);
+    const double cap = static_cast<double>(std::max<std::int64_t>(0, s.max_steps - st.stage_step));
+    if (sps > 0 && std::isfinite(trend) && trend < cap) eta = fmt::format("{:.0f} s (c = {:.3g}, falling)", trend / sps, c);
+    else if (sps > 0 && std::isfinite(trend)) eta = fmt::format("{:.0f} s (max_steps; c = {:.3g})", cap / sps, c);
+    else if (sps > 0) eta = fmt::format("<= {:.0f} s (max_steps; c = {:.3g}, not falling)", cap / sps, c);
   } else {
     const bool path = s.type == StageType::strain_path;
     const double cur = path ? eps_norm_of(st.eps) : st.eps[0];

@@ -21,6 +21,7 @@
 #include "runtime/hdf5_series.hpp"
 #include "runtime/measure.hpp"
 #include "runtime/scene.hpp"
+#include "runtime/stage_eta.hpp"
 #include "runtime/wet_coupling.hpp"
 
 namespace munsat::runtime {
@@ -98,6 +99,7 @@ class Runner {
   bool resumed_ = false;
   bool dt_checked_ = false;  // the time-step warning is given once
   double wall0_ = 0.0, last_progress_ = 0.0, stage_wall0_ = 0.0;
+  ConvergenceEta eta_;  // the progress lines' ETA of stages without a fixed end
   std::int64_t stage_step0_ = 0;
   double stage_wall20_ = 0.0;  // wall clock at the stage's 20th step (steady-state timing)
   std::int64_t step_at_progress_ = 0;

@@ -13,6 +13,7 @@
 #include "tests/test_files.hpp"
 #include "runtime/runner.hpp"
 #include "runtime/scene.hpp"
+#include "runtime/stage_eta.hpp"
 
 using namespace munsat::runtime;
 namespace fs = std::filesystem;
@@ -168,4 +169,22 @@ TEST(RuntimeStages, ResumeEqualsUninterruptedRun) {
   EXPECT_GT(ka.size(), 10000u);
   EXPECT_EQ(ka, kc) << "final checkpoints differ";
   EXPECT_EQ(slurp(full / "timeseries.csv"), slurp(part / "timeseries.csv"));
+}
+
+// The ETA of a stage without a fixed end: exact for a measure that decays geometrically, none
+// while it is flat or rising, and none across a change of stage.
+TEST(RuntimeStages, ConvergenceEtaIsExactForGeometricDecay) {
+  munsat::runtime::ConvergenceEta eta;
+  const double k = 1e-3;  // c = 50 exp(-k step): below 1 after log(50)/k steps
+  const auto c = [&](std::int64_t step) { return 50.0 * std::exp(-k * static_cast<double>(step)); };
+  EXPECT_TRUE(std::isnan(eta.steps_left(1, 0, c(0))));  // no trend yet
+  for (std::int64_t step : {500, 1200, 3000}) {
+    const double left = eta.steps_left(1, step, c(step));
+    EXPECT_NEAR(left, std::log(50.0) / k - static_cast<double>(step), 1e-9 * std::log(50.0) / k) << step;
+  }
+  EXPECT_EQ(eta.steps_left(1, 5000, c(5000)), 0.0);        // converged: nothing left
+  EXPECT_TRUE(std::isnan(eta.steps_left(1, 5100, c(5000))));  // flat
+  EXPECT_TRUE(std::isnan(eta.steps_left(1, 5200, 2.0 * c(5000))));  // rising
+  EXPECT_TRUE(std::isnan(eta.steps_left(2, 5300, c(100))));  // a new stage starts without a trend
+  EXPECT_TRUE(std::isnan(eta.steps_left(2, 5400, std::nan(""))));
 }

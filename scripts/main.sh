@@ -9,7 +9,7 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bash "$root/scripts/setup.sh"
-bash "$root/scripts/build.sh"
+bash "$root/scripts/build.sh" munsat-tablegen munsat-run munsat_python  # the programs it runs (the test command builds the rest)
 bash "$root/scripts/install_python.sh"
 build=${MUNSAT_BUILD_DIR:-$root/build}
 out=${MUNSAT_OUT_DIR:-$root/out}

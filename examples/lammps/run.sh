@@ -22,6 +22,9 @@ while (($#)); do
   esac
 done
 mkdir -p "$out"
+for exe in tablegen/munsat-tablegen runtime/munsat-run lammps/lmp_munsat; do
+  [ -x "$build/$exe" ] || { bash "$root/scripts/build.sh" munsat-tablegen munsat-run lmp_munsat; break; }
+done
 table=$root/out/water_glass.h5
 [ -f "$table" ] || "$build/tablegen/munsat-tablegen" generate --spec "$root/tables/water_glass.toml" --out "$table" --quiet
 packing=$out/dense_${count}.txt

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <vector>
 
+#include "common/bridge_closed_forms.hpp"
 #include "common/input_error.hpp"
 
 namespace munsat::runtime {
@@ -184,18 +185,11 @@ WetMeasure WetCoupling::measure(const Engine& eng) const {
       a.ssw += R2_3 * axial(n, pr.mu_Ssw.axial, pr.mu_Ssw.transverse);
       a.saw += R2_2 * axial(n, pr.mu_Saw.axial, pr.mu_Saw.transverse);
       a.gam += R2_2 * axial(n, pr.mu_Gamma.axial, pr.mu_Gamma.transverse);
-      // closed forms of mu_Ssw and mu_Gamma (bridge-math.md) from the interpolated filling angles
-      double ssw_a = 0, ssw_t = 0, gam_a = 0, gam_t = 0;
-      const double d1 = pr.delta1_deg * kPi / 180.0, d2 = pr.delta2_deg * kPi / 180.0;
-      for (int sph = 0; sph < 2; ++sph) {
-        const double R = sph == 0 ? 1.0 / pr.r : 1.0, dl = sph == 0 ? d1 : d2, cd = std::cos(dl), sd = std::sin(dl);
-        ssw_a += kPi * R * R * R / 3.0 * 2.0 * (1.0 - cd * cd * cd);
-        ssw_t += kPi * R * R * R / 3.0 * (1.0 - cd) * (1.0 - cd) * (2.0 + cd);
-        gam_a += kPi * R * R * std::sin(2.0 * dl) * std::sin(dl + th);
-        gam_t += -kPi * R * R * sd * sd * std::cos(dl + th);
-      }
-      a.sswc += R2_3 * axial(n, ssw_a, ssw_t);
-      a.gamc += R2_2 * axial(n, gam_a, gam_t);
+      // the closed forms of mu_Ssw and mu_Gamma from the interpolated filling angles
+      const ClosedFormTensors closed =
+          closed_form_tensors(1.0 / pr.r, pr.delta1_deg * kPi / 180.0, pr.delta2_deg * kPi / 180.0, th);
+      a.sswc += R2_3 * axial(n, closed.mu_Ssw.axial, closed.mu_Ssw.transverse);
+      a.gamc += R2_2 * axial(n, closed.mu_Gamma.axial, closed.mu_Gamma.transverse);
       a.vol += V;
       ++a.n;
     }

@@ -9,6 +9,7 @@
 #include <numbers>
 #include <string>
 
+#include "common/bridge_closed_forms.hpp"
 #include "common/input_error.hpp"
 #include "tablegen/meridian_integrator.hpp"
 #include "tablegen/meridian_root_finding.hpp"
@@ -18,12 +19,6 @@ namespace {
 
 constexpr double pi = std::numbers::pi;
 constexpr double kDegree = pi / 180.0;
-
-// 1 - cos(d) without cancellation for small d.
-double one_minus_cos(double d) {
-  const double s = std::sin(0.5 * d);
-  return 2.0 * s * s;
-}
 
 // Volume of a spherical cap of radius R and half-angle d: (pi/3) R^3 (1 - cos d)^2 (2 + cos d).
 double cap_volume(double radius, double d) {
@@ -362,7 +357,6 @@ BridgeSolution BridgeSolver::finish(const Setup& st, const MeridianIntegrals& m)
   b.delta2_deg = d2 / kDegree;
   b.force = force;
   const double om1 = one_minus_cos(d1), om2 = one_minus_cos(d2);
-  const double c1 = std::cos(d1), c2 = std::cos(d2);
   b.gap = m.axial_length - radius1 * om1 - om2;
   b.volume = m.volume_integral - cap_volume(radius1, d1) - cap_volume(1.0, d2);
   b.area = m.area;
@@ -372,21 +366,9 @@ BridgeSolution BridgeSolver::finish(const Setup& st, const MeridianIntegrals& m)
 
   // Eq. 4 tensors, [axial, transverse] (docs/bridge-math.md, section 4).
   b.mu_Vw = {b.volume, b.volume};
-  auto add_cap = [&](double radius, double om, double c) {  // (pi R^3/3)[2(1-cos^3), (1-cos)^2(2+cos)]
-    const double k = pi / 3.0 * radius * radius * radius;
-    b.mu_Ssw.axial += k * 2.0 * om * (1.0 + c + c * c);
-    b.mu_Ssw.transverse += k * om * om * (2.0 + c);
-  };
-  add_cap(radius1, om1, c1);
-  add_cap(1.0, om2, c2);
-  auto add_line = [&](double radius, double d) {  // pi R^2 [sin 2d sin(d+theta), -sin^2 d cos(d+theta)]
-    const double k = pi * radius * radius;
-    const double s = std::sin(d);
-    b.mu_Gamma.axial += k * std::sin(2.0 * d) * std::sin(d + theta);
-    b.mu_Gamma.transverse -= k * s * s * std::cos(d + theta);
-  };
-  add_line(radius1, d1);
-  add_line(1.0, d2);
+  const ClosedFormTensors closed = closed_form_tensors(radius1, d1, d2, theta);
+  b.mu_Ssw = closed.mu_Ssw;
+  b.mu_Gamma = closed.mu_Gamma;
   b.mu_Saw = {m.saw_axial, m.saw_transverse};  // [A - nn_ax, A - nn_tr]
   out.nn_axial = m.area - m.saw_axial;
   out.nn_transverse = m.area - m.saw_transverse;

@@ -1,7 +1,8 @@
 // The Hertz-Mindlin and rolling-resistance laws against analytic solutions: Hertz's impact
-// (contact duration, peak force), Mindlin's tangential stiffness and the Coulomb cap, an oblique
-// impact in gross sliding (impulse ratio = friction coefficient), and the elastic-plastic rolling
-// spring (elastic oscillation, then a constant moment mu_r R_r F_n that stops the rolling).
+// (contact duration, peak force), the contact stress of one Hertz contact, Mindlin's tangential
+// stiffness and the Coulomb cap, an oblique impact in gross sliding (impulse ratio = friction
+// coefficient), and the elastic-plastic rolling spring (elastic oscillation, then a constant
+// moment mu_r R_r F_n that stops the rolling).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -113,6 +114,24 @@ TEST(ContactLaws, MindlinTangentialStiffnessAndCoulombCap) {
     const double fs = std::hypot(o.fx - o.fn * (e.pairs.nprev[0][0]), o.fy, o.fz);
     EXPECT_NEAR(fs, std::min(static_cast<double>(k) * inc, cap), 1e-9 * cap) << "step " << k;
   }
+}
+
+// One Hertz contact of unequal spheres: its contact stress is the closed form sigma = F_n n (x) l / V
+// with F_n = 4/3 E* sqrt(R*) delta^(3/2), R* = R1 R2 / (R1 + R2), |l| = R1 + R2 - delta (the
+// stress a packing's overlaps give, as LIGGGHTS's pair stress does:
+// bench/results/hertz_packing_liggghts.md), every other component zero.
+TEST(ContactLaws, HertzContactStressIsTheForceTimesTheBranchVectorOverTheVolume) {
+  const double r1 = 1e-3, r2 = 1.5e-3, delta = 3e-6, cell = 0.02;
+  Engine e = make(hertz_mindlin(30.0, 1e-6), {Vec3(0.008, 0.01, 0.01), Vec3(0.008 + r1 + r2 - delta, 0.01, 0.01)},
+                  {r1, r2}, cell);
+  e.compute_forces();
+  const double rstar = r1 * r2 / (r1 + r2);
+  const double fn = 4.0 / 3.0 * e_star() * std::sqrt(rstar) * std::pow(delta, 1.5);
+  const double sxx = fn * (r1 + r2 - delta) / (cell * cell * cell);
+  ASSERT_EQ(e.sums.n_contacts, 1);
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b)
+      EXPECT_NEAR(e.sums.sigma(a, b), a == 0 && b == 0 ? sxx : 0.0, 1e-9 * sxx) << a << b;
 }
 
 // Oblique impact in gross sliding: two equal spheres, head on, both spinning about z, so that

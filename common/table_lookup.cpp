@@ -1,8 +1,9 @@
 #include "common/table_lookup.hpp"
 
 #include <algorithm>
-#include <iterator>
+#include <array>
 #include <cmath>
+#include <iterator>
 
 #include <fmt/format.h>
 
@@ -243,52 +244,124 @@ std::shared_ptr<const PairCurve> TableSlice::curve(double r, double ustar) const
   return c;
 }
 
+namespace {
+
+// The quantities properties() interpolates with an s-stencil (F* and V* come from the segments).
+constexpr std::array<int, 12> kStencilQuantities = {
+    ts::kDelta1,  ts::kDelta2,  ts::kNeckRadius, ts::kArea,      ts::kEnergy,     ts::kMuSswAx,
+    ts::kMuSswTr, ts::kMuSawAx, ts::kMuSawTr,    ts::kMuGammaAx, ts::kMuGammaTr, ts::kIdentityResidual};
+constexpr std::size_t kNumStencilQuantities = kStencilQuantities.size();
+
+// Quantity q of the slice at s node j, collapsed along u* and r with the curve's stencils (in the
+// slice's interpolation space: log for TableSlice::in_log). One out-of-line function, so that
+// PairCurve::properties and PreparedPairCurve compute every node with the same instructions.
+[[gnu::noinline]] double collapsed_node(const PairCurve& c, int q, std::size_t j) {
+  const TableSlice& sl = *c.slice;
+  const Stencil &su = c.stencil_u, &sr = c.stencil_r;
+  double v = 0;
+  for (std::size_t a = 0; a < su.count; ++a)
+    for (std::size_t b = 0; b < sr.count; ++b) v += su.w[a] * sr.w[b] * sl.value(q, su.first + a, sr.first + b, j);
+  return v;
+}
+
+// The s-stencil of segment seg at local coordinate t: "linear" its two ends; "cubic" Lagrange
+// through the interval_nodes() of the uniform s axis (tau = position in node spacings from the
+// stencil's first node; exact at a node: weight 1 there, 0 elsewhere).
+Stencil s_stencil(int seg, double t, std::size_t n_gap, Method m) {
+  Stencil st;
+  if (m == Method::kLinear) {
+    st.first = std::size_t(seg);
+    st.count = 2;
+    st.w = {1.0 - t, t, 0.0, 0.0, 0.0, 0.0};
+    return st;
+  }
+  const auto [first, count] = interval_nodes(std::size_t(seg), n_gap, m);
+  st.first = first;
+  st.count = count;
+  // w_a = prod_{b != a} (tau - b) / prod_{b != a} (a - b); the denominators are exact integers,
+  // +-a! (count - 1 - a)!, and the numerators products of the prefix and suffix factors
+  static_assert(interp::kCrossPoints == 6, "kFactorial lists 0! .. 5!");
+  constexpr double kFactorial[interp::kCrossPoints] = {1, 1, 2, 6, 24, 120};
+  const double tau = (double(seg) - double(first)) + t;
+  double prefix[interp::kCrossPoints], suffix[interp::kCrossPoints];
+  prefix[0] = 1.0;
+  for (std::size_t a = 1; a < count; ++a) prefix[a] = prefix[a - 1] * (tau - double(a - 1));
+  suffix[count - 1] = 1.0;
+  for (std::size_t a = count - 1; a > 0; --a) suffix[a - 1] = suffix[a] * (tau - double(a));
+  for (std::size_t a = 0; a < count; ++a) {
+    const double den = kFactorial[a] * kFactorial[count - 1 - a];
+    st.w[a] = ((count - 1 - a) % 2 ? -prefix[a] * suffix[a] : prefix[a] * suffix[a]) / den;
+  }
+  return st;
+}
+
+// The record at (seg, t) from the node values of the stencil: nodes[i * stride + k] is quantity
+// kStencilQuantities[i] at s node ss.first + k.
+BridgeProperties assemble(const PairCurve& c, int seg, double t, const Stencil& ss, const double* nodes,
+                          std::size_t stride) {
+  double q[kNumStencilQuantities];
+  for (std::size_t i = 0; i < kNumStencilQuantities; ++i) {
+    const double* x = nodes + i * stride;
+    double v = 0;
+    if (ss.count == interp::kCrossPoints) {  // the usual stencil, unrolled (the same sum)
+      for (std::size_t k = 0; k < interp::kCrossPoints; ++k) v += ss.w[k] * x[k];
+    } else {
+      for (std::size_t k = 0; k < ss.count; ++k) v += ss.w[k] * x[k];
+    }
+    q[i] = TableSlice::in_log(kStencilQuantities[i]) ? std::exp(v) : v;
+  }
+  BridgeProperties p;
+  p.r = c.r;
+  p.theta_deg = c.theta_deg;
+  p.ustar = c.ustar;
+  p.gap = table_schema::gap_from_s((double(seg) + t) / c.n_seg, c.rupture_gap, c.min_gap);
+  if (std::abs(p.gap) < 1e-15) p.gap = 0.0;
+  const PairCurve::Segment& sg = c.segments[std::size_t(seg)];
+  p.force = sg.force(t);
+  p.volume = sg.volume(t);
+  p.delta1_deg = q[0];
+  p.delta2_deg = q[1];
+  p.neck_radius = q[2];
+  p.area = q[3];
+  p.energy = q[4];
+  p.rupture_gap = c.rupture_gap;
+  p.mu_Vw = {p.volume, p.volume};
+  p.mu_Ssw = {q[5], q[6]};
+  p.mu_Saw = {q[7], q[8]};
+  p.mu_Gamma = {q[9], q[10]};
+  p.identity_residual = q[11];
+  return p;
+}
+
+}  // namespace
+
 BridgeProperties PairCurve::properties(double gap_star) const {
   int seg;
   double t;
   locate(gap_star, seg, t);
-  const TableSlice& sl = *slice;
-  const std::size_t ng = sl.n_gap();
-  const double s = (double(seg) + t) / n_seg;
-  // s-stencil for the quantities without stored derivatives.
-  std::vector<double> s_nodes(ng);
-  for (std::size_t j = 0; j < ng; ++j) s_nodes[j] = double(j) / n_seg;
-  Stencil ss;
-  if (sl.request().method == Method::kLinear) {
-    ss.first = std::size_t(seg);
-    ss.count = 2;
-    ss.w = {1.0 - t, t, 0.0, 0.0};
-  } else {
-    ss = interp::make_stencil(s_nodes, s, Method::kCubic);
-  }
-  auto q = [&](int qi) {
-    double v = 0;
+  const Stencil ss = s_stencil(seg, t, slice->n_gap(), slice->request().method);
+  double nodes[kNumStencilQuantities * interp::kCrossPoints];
+  for (std::size_t i = 0; i < kNumStencilQuantities; ++i)
     for (std::size_t k = 0; k < ss.count; ++k)
-      for (std::size_t a = 0; a < stencil_u.count; ++a)
-        for (std::size_t b = 0; b < stencil_r.count; ++b)
-          v += ss.w[k] * stencil_u.w[a] * stencil_r.w[b] * sl.value(qi, stencil_u.first + a, stencil_r.first + b, ss.first + k);
-    return TableSlice::in_log(qi) ? std::exp(v) : v;
-  };
-  BridgeProperties p;
-  p.r = r;
-  p.theta_deg = theta_deg;
-  p.ustar = ustar;
-  p.gap = table_schema::gap_from_s(s, rupture_gap, min_gap);
-  if (std::abs(p.gap) < 1e-15) p.gap = 0.0;
-  p.force = segments[std::size_t(seg)].force(t);
-  p.volume = segments[std::size_t(seg)].volume(t);
-  p.delta1_deg = q(ts::kDelta1);
-  p.delta2_deg = q(ts::kDelta2);
-  p.neck_radius = q(ts::kNeckRadius);
-  p.area = q(ts::kArea);
-  p.energy = q(ts::kEnergy);
-  p.rupture_gap = rupture_gap;
-  p.mu_Vw = {p.volume, p.volume};
-  p.mu_Ssw = {q(ts::kMuSswAx), q(ts::kMuSswTr)};
-  p.mu_Saw = {q(ts::kMuSawAx), q(ts::kMuSawTr)};
-  p.mu_Gamma = {q(ts::kMuGammaAx), q(ts::kMuGammaTr)};
-  p.identity_residual = q(ts::kIdentityResidual);
-  return p;
+      nodes[i * interp::kCrossPoints + k] = collapsed_node(*this, kStencilQuantities[i], ss.first + k);
+  return assemble(*this, seg, t, ss, nodes, interp::kCrossPoints);
+}
+
+PreparedPairCurve::PreparedPairCurve(std::shared_ptr<const PairCurve> curve) : curve_(std::move(curve)) {
+  const std::size_t ng = curve_->slice->n_gap();
+  nodes_.resize(kNumStencilQuantities * ng);
+  for (std::size_t i = 0; i < kNumStencilQuantities; ++i)
+    for (std::size_t j = 0; j < ng; ++j) nodes_[i * ng + j] = collapsed_node(*curve_, kStencilQuantities[i], j);
+}
+
+BridgeProperties PreparedPairCurve::properties(double gap_star) const {
+  const PairCurve& c = *curve_;
+  int seg;
+  double t;
+  c.locate(gap_star, seg, t);
+  const std::size_t ng = c.slice->n_gap();
+  const Stencil ss = s_stencil(seg, t, ng, c.slice->request().method);
+  return assemble(c, seg, t, ss, nodes_.data() + ss.first, ng);
 }
 
 SceneLookup::SceneLookup(std::string table_path, const Scene& scene) : path_(std::move(table_path)), scene_(scene) {

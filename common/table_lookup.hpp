@@ -119,8 +119,25 @@ struct PairCurve {
     return segments[static_cast<std::size_t>(i)].volume(t);
   }
   // Every quantity of the table at this gap (dimensionless; gap conventions above). For a gap
-  // beyond rupture it returns the bridge at rupture: check ruptured() first.
+  // beyond rupture it returns the bridge at rupture: check ruptured() first. The quantities other
+  // than F*, V* are collapsed along u*, r at the s nodes of their stencil on each call (no state
+  // kept); PreparedPairCurve does that once for curves looked up many times.
   BridgeProperties properties(double gap_star) const;
+};
+
+// A pair curve prepared for many full-record lookups (munsat.Table.query): every quantity of
+// properties() other than F*, V* collapsed along u* and r at each s node once (12 x n_gap
+// values, ~2.4 KB at the default n_gap), so a lookup is one s-stencil per quantity instead of
+// one s x u* x r stencil. properties() is bitwise PairCurve::properties().
+class PreparedPairCurve {
+ public:
+  explicit PreparedPairCurve(std::shared_ptr<const PairCurve> curve);
+  const PairCurve& curve() const { return *curve_; }
+  BridgeProperties properties(double gap_star) const;
+
+ private:
+  std::shared_ptr<const PairCurve> curve_;
+  std::vector<double> nodes_;  // [quantity of properties()][s node]
 };
 
 class TableSlice : public std::enable_shared_from_this<TableSlice> {

@@ -7,6 +7,9 @@
 #include <filesystem>
 #include <numbers>
 #include <string>
+#include <tuple>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "common/input_error.hpp"
@@ -57,6 +60,20 @@ const std::string& table_file() {
 
 std::shared_ptr<const PairCurve> curve(double theta, double ustar, double r, interp::Method m = interp::Method::kCubic) {
   return TableSlice::from_data(table(), SliceRequest{theta, ustar, ustar, r, r, m})->curve(r, ustar);
+}
+
+// Every value of a record with its key (tensors as two entries), in for_each_field's order.
+std::vector<std::pair<std::string, double>> fields(const BridgeProperties& b) {
+  std::vector<std::pair<std::string, double>> f;
+  for_each_field(b, [&](const char* key, const auto& v) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(v)>, AxialTensor>) {
+      f.emplace_back(key, v.axial);
+      f.emplace_back(key, v.transverse);
+    } else {
+      f.emplace_back(key, v);
+    }
+  });
+  return f;
 }
 
 void expect_input_error(const std::function<void()>& f, const std::string& needle) {
@@ -125,6 +142,27 @@ TEST(LookupConventions, PropertiesAreConsistentWithTheHotLoop) {
   c->force_volume_star(g, f, v);
   EXPECT_EQ(f, b.force);
   EXPECT_EQ(v, b.volume);
+}
+
+TEST(LookupConventions, PreparedCurveGivesBitwiseTheSameRecord) {
+  // PreparedPairCurve collapses every s node once; its record must be PairCurve::properties'
+  // bit for bit: at the s nodes, between them, in overlap, below d_min and beyond rupture.
+  for (auto m : {interp::Method::kLinear, interp::Method::kCubic})
+    for (const auto& [theta, ustar, r] : {std::tuple{23.0, 71.0, 2.3}, std::tuple{0.0, 5.0, 1.0}, std::tuple{60.0, 500.0, 4.0}}) {
+      const auto c = curve(theta, ustar, r, m);
+      const PreparedPairCurve prepared(c);
+      std::vector<double> gaps{-0.01, 0.0, c->min_gap, c->rupture_gap, 1.5 * c->rupture_gap};
+      for (double s : table().s) gaps.push_back(ts::gap_from_s(s, c->rupture_gap, c->min_gap));
+      for (int k = 1; k < 200; ++k) gaps.push_back(c->rupture_gap * k / 200.0);
+      for (double g : gaps) {
+        const auto fa = fields(c->properties(g)), fb = fields(prepared.properties(g));
+        ASSERT_EQ(fa.size(), fb.size());
+        for (std::size_t i = 0; i < fa.size(); ++i) {
+          EXPECT_TRUE(std::isfinite(fa[i].second)) << fa[i].first << " at gap " << g;
+          EXPECT_EQ(fa[i].second, fb[i].second) << fa[i].first << " at gap " << g << " (" << interp::method_name(m) << ")";
+        }
+      }
+    }
 }
 
 TEST(LookupConventions, FileSliceEqualsInMemorySlice) {

@@ -65,7 +65,8 @@ class PropertyColumns {
     double* data;
   };
   std::vector<Column> columns_;
-  int force_ = -1, volume_ = -1;  // column index, -1 when not selected
+  std::vector<double*> field_data_;  // per field of for_each_field, in its order: its column's data or null
+  int force_ = -1, volume_ = -1;     // column index, -1 when not selected
 };
 
 // The error of the lowest element index seen in a parallel loop, rethrown after it.

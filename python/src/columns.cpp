@@ -39,11 +39,15 @@ PropertyColumns::PropertyColumns(std::size_t n, const std::vector<std::string>& 
     known.emplace_back(key);
     bool wanted = keys.empty();
     for (const auto& k : keys) wanted = wanted || k == key;
-    if (!wanted) return;
+    if (!wanted) {
+      field_data_.push_back(nullptr);
+      return;
+    }
     const int width = is_tensor<decltype(value)> ? 2 : 1;
     const auto rows = static_cast<py::ssize_t>(n);
     py::array_t<double> a = width == 1 ? py::array_t<double>(rows) : py::array_t<double>({rows, py::ssize_t(2)});
     columns_.push_back({key, width, a, a.mutable_data()});
+    field_data_.push_back(columns_.back().data);
     if (columns_.back().key == "force") force_ = int(columns_.size()) - 1;
     if (columns_.back().key == "volume") volume_ = int(columns_.size()) - 1;
   });
@@ -59,16 +63,16 @@ PropertyColumns::PropertyColumns(std::size_t n, const std::vector<std::string>& 
 }
 
 void PropertyColumns::store(std::size_t i, const BridgeProperties& b) {
-  std::size_t c = 0;
-  for_each_field(b, [&](const char* key, const auto& value) {
-    if (c >= columns_.size() || columns_[c].key != key) return;
+  // captured by value: the pointers stay in registers across the stores
+  for_each_field(b, [field = field_data_.data(), i](const char*, const auto& value) mutable {
+    double* data = *field++;
+    if (!data) return;
     if constexpr (is_tensor<decltype(value)>) {
-      columns_[c].data[2 * i] = value.axial;
-      columns_[c].data[2 * i + 1] = value.transverse;
+      data[2 * i] = value.axial;
+      data[2 * i + 1] = value.transverse;
     } else {
-      columns_[c].data[i] = value;
+      data[i] = value;
     }
-    ++c;
   });
 }
 

@@ -1,7 +1,8 @@
 // munsat._core.Table (a capillary table file and its vectorised lookup) and munsat._core.generate.
 //
 // Table.query follows `munsat-tablegen query` exactly: each distinct (r, theta, u*, method) gets
-// the pair curve of tablegen::query_curve (the slice that covers exactly that point), cached;
+// the pair curve of tablegen::query_curve (the slice that covers exactly that point), prepared
+// for full-record lookups (PreparedPairCurve: bitwise the command line's record) and cached;
 // a point outside the table's axes is an InputError naming the range it lacks (or NaN with
 // nan_on_error); gaps follow the documented conventions (ruptured beyond d_rupt: NaN and
 // ruptured = True; overlap evaluated at contact; below d_min at d_min). The HDF5 reads happen
@@ -12,6 +13,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <tuple>
 #include <unordered_map>
 #include <vector>
@@ -97,7 +99,7 @@ class Table {
             entry = nullptr;
             continue;
           }
-          const PairCurve& c = *entry->curve;
+          const PairCurve& c = entry->curve->curve();
           rupt[i] = c.ruptured(g);
           if (rupt[i]) {
             out.store_nan(i);
@@ -106,7 +108,7 @@ class Table {
             c.force_volume_star(g, f, v);
             out.store_force_volume(i, f, v);
           } else {
-            out.store(i, c.properties(g));
+            out.store(i, entry->curve->properties(g));
           }
         }
       }
@@ -119,7 +121,7 @@ class Table {
 
  private:
   struct Entry {
-    std::shared_ptr<const PairCurve> curve;
+    std::optional<PreparedPairCurve> curve;  // the full record at any gap, bitwise PairCurve::properties()
     std::exception_ptr error;
   };
   using Key = std::tuple<double, double, double>;
@@ -140,7 +142,7 @@ class Table {
     if (it != cache_.end()) return &it->second;
     Entry e;
     try {
-      e.curve = tablegen::query_curve(file_, r, theta, ustar, method);
+      e.curve.emplace(tablegen::query_curve(file_, r, theta, ustar, method));
     } catch (...) {
       e.error = std::current_exception();
     }

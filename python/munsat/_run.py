@@ -34,8 +34,8 @@ def toml_value(value):
 
 class Scene:
     """A DEM scene of munsat-run: ``Scene()`` the embedded default, ``Scene(path)`` a TOML file,
-    ``Scene.from_toml(text)`` TOML text. ``scene.set("stage.2.R", 5.0)`` overrides a key exactly
-    as ``--set stage.2.R=5.0`` does (stage index 0-based), with the same errors (InputError naming
+    ``Scene.from_toml(text)`` TOML text. ``scene.set("stage.3.R", 5.0)`` overrides a key exactly
+    as ``--set stage.3.R=5.0`` does (stage index 0-based), with the same errors (InputError naming
     the key), checked at once. ``scene.text`` is the TOML after the overrides (what checkpoints store).
     """
 

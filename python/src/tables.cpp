@@ -10,6 +10,8 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -125,10 +127,21 @@ class Table {
     std::exception_ptr error;
   };
   using Key = std::tuple<double, double, double>;
+  // The three coordinates' bits mixed by multiply and xor-shift (std::hash<double> hashes the
+  // bytes, a third of a lookup's instructions with many pair classes); + 0.0 maps -0.0 to 0.0,
+  // which compare equal. Keys are finite.
   struct KeyHash {
-    std::size_t operator()(const Key& k) const {
-      const std::hash<double> h;
-      return h(std::get<0>(k)) ^ (h(std::get<1>(k)) * 0x9e3779b97f4a7c15ull) ^ (h(std::get<2>(k)) * 0xc2b2ae3d27d4eb4full);
+    static std::uint64_t bits(double x) {
+      x += 0.0;
+      std::uint64_t u;
+      std::memcpy(&u, &x, sizeof u);
+      return u;
+    }
+    std::size_t operator()(const Key& k) const noexcept {
+      std::uint64_t h = bits(std::get<0>(k)) * 0x9e3779b97f4a7c15ull;
+      h = (h ^ (h >> 29) ^ bits(std::get<1>(k))) * 0xbf58476d1ce4e5b9ull;
+      h = (h ^ (h >> 32) ^ bits(std::get<2>(k))) * 0x94d049bb133111ebull;
+      return static_cast<std::size_t>(h ^ (h >> 31));
     }
   };
   // The entry of one point: its curve (built once, under the mutex: HDF5 reads are not

@@ -44,8 +44,8 @@ cmp "$TMP/cli_2000/timeseries.csv" "$TMP/py_2000/timeseries.csv" && echo "CSV ev
 cmp "$TMP/cli_100/timeseries.csv" "$TMP/py_100/timeseries.csv" && echo "CSV every 100: byte-identical"
 awk '{c[$1] = $2} END {
   s = c["py_startup"];
-  printf "python start-up + import + scene: %d\n", s;
-  printf "every 2000: munsat-run %d, munsat.run %d (minus start-up), ratio %.5f\n", c["cli_2000"], c["py_2000"] - s, (c["py_2000"] - s) / c["cli_2000"];
-  printf "every 100 + on_output: munsat-run %d, munsat.run %d (minus start-up), ratio %.5f\n", c["cli_100"], c["py_100_callback"] - s, (c["py_100_callback"] - s) / c["cli_100"];
+  printf "python start-up + import + scene: %.0f\n", s;
+  printf "every 2000: munsat-run %.0f, munsat.run %.0f (minus start-up), ratio %.5f\n", c["cli_2000"], c["py_2000"] - s, (c["py_2000"] - s) / c["cli_2000"];
+  printf "every 100 + on_output: munsat-run %.0f, munsat.run %.0f (minus start-up), ratio %.5f\n", c["cli_100"], c["py_100_callback"] - s, (c["py_100_callback"] - s) / c["cli_100"];
 }' "$TMP/counts"
 rm -rf "$TMP"

@@ -1,5 +1,6 @@
 """A suction sweep of the default wet scene: p_cap, q_cap (Eq. 5), Bishop's p (Eq. 10) and S_r
-per capillary pressure u_c, collected from munsat.run's returned time series.
+per capillary pressure u_c, collected from munsat.run's returned time series at the end of each
+run (in the default scene: after its strain path, R = 1 to 2 %, which follows the wet stage).
 
     /usr/bin/python3 examples/python/uc_sweep.py [table.h5] [out_dir]
 
@@ -32,7 +33,7 @@ for u_c in (10e3, 30e3, 100e3, 300e3):
     scene = base.copy().set(f"stage.{wet}.u_c", u_c).set("output.dir", str(out / f"uc_{u_c:g}"))
     res = munsat.run(scene, progress=False)
     ts = res.timeseries
-    last = -1  # the end of the run (the wet stage ends re-equilibrated)
+    last = -1  # the run's last row: after the strain path (the default scene wets before it), or the appended wet stage's end
     print(f"{u_c / 1e3:10.1f} {100 * ts['S_r'][last]:8.3f} {int(ts['n_bridges'][last]):8d} {ts['p_cap_Pa'][last] / 1e3:12.3f} "
           f"{ts['q_cap_Pa'][last] / 1e3:12.3f} {ts['p_bishop_Pa'][last] / 1e3:15.3f} {ts['p_total_Pa'][last] / 1e3:14.3f}")
 print("time series and checkpoints:", out)

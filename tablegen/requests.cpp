@@ -74,7 +74,7 @@ void check_finite(const BridgeProperties& b) {
 
 GeneratedTable generate_table_file(const std::string& spec_path, const std::string& out_path,
                                    const GenerateOptions& opt) {
-  GeneratedTable g{load_table_spec(spec_path), {}};
+  GeneratedTable g{load_table_spec(spec_path), {}, {}};
   if (opt.threads < 0) throw InputError("--threads", std::to_string(opt.threads), ">= 0 (0: all cores)");
   if (opt.tolerance != -1.0) check_tolerance(opt.tolerance, "--tolerance");
   if (!opt.certify && (opt.tolerance > 0 || g.spec.tolerance > 0))

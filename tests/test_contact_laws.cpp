@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "runtime/engine.hpp"
+#include "tests/engine_test_support.hpp"
 
 using namespace munsat::runtime;
 
@@ -32,19 +33,10 @@ EngineParams hertz_mindlin(double friction_deg, double dt, const char* rolling =
 }
 
 Engine make(const EngineParams& ep, const std::vector<Vec3>& x, const std::vector<double>& r, double cell = 0.02) {
-  Engine e;
-  e.set_params(ep);
-  e.H = Mat3::Identity() * cell;
-  for (std::size_t k = 0; k < x.size(); ++k) e.p.add(x[k] / cell, r[k], ep.density, static_cast<std::int64_t>(k));
-  e.update_dt();
-  return e;
+  return munsat::testing::engine_in_cell(ep, Vec3(cell, cell, cell), x, r);
 }
 
-std::size_t idx_of(const Engine& e, std::int64_t id) {
-  for (std::size_t k = 0; k < e.p.size(); ++k)
-    if (e.p.id[k] == id) return k;
-  return SIZE_MAX;
-}
+using munsat::testing::index_of_id;
 
 double mass(double r) { return 4.0 / 3.0 * kPi * r * r * r * kDensity; }
 double e_star() { return kYoung / (2.0 * (1.0 - kPoisson * kPoisson)); }
@@ -98,7 +90,7 @@ TEST(ContactLaws, HertzHeadOnCollisionMatchesContactTimeAndPeakForce) {
 TEST(ContactLaws, MindlinTangentialStiffnessAndCoulombCap) {
   const double r = 1e-3, delta = 2e-6, w = 0.3, phi = 25.0, dt = 1e-6;
   Engine e = make(hertz_mindlin(phi, dt), {Vec3(0.008, 0.01, 0.01), Vec3(0.008 + 2 * r - delta, 0.01, 0.01)}, {r, r});
-  const std::size_t j = idx_of(e, 1);
+  const std::size_t j = index_of_id(e, 1);
   e.p.w[2][j] = w;  // j's contact point moves along -y at r w (fixed positions: forces only)
   const double rstar = r / 2.0;
   const double kt = 8.0 * g_star() * std::sqrt(rstar * delta);
@@ -144,7 +136,7 @@ TEST(ContactLaws, ObliqueImpactInGrossSlidingTransfersMuTimesTheNormalImpulse) {
   const double dt = 2e-8;
   Engine e = make(hertz_mindlin(phi, dt), {Vec3(0.008, 0.01, 0.01), Vec3(0.008 + 2 * r + 2e-7, 0.01, 0.01)}, {r, r});
   for (std::int64_t id : {0, 1}) {
-    const std::size_t k = idx_of(e, id);
+    const std::size_t k = index_of_id(e, id);
     e.p.v[0][k] = id == 0 ? vn : -vn;
     e.p.w[2][k] = w0;
   }
@@ -157,7 +149,7 @@ TEST(ContactLaws, ObliqueImpactInGrossSlidingTransfersMuTimesTheNormalImpulse) {
   }
   ASSERT_TRUE(done);
   for (std::int64_t id : {0, 1}) {
-    const std::size_t k = idx_of(e, id);
+    const std::size_t k = index_of_id(e, id);
     // (the normal turns by about 2e-3 rad while the spheres move sideways: 1 % on v_n as well)
     EXPECT_NEAR(std::abs(e.p.v[0][k]), vn, 0.01 * vn);
     EXPECT_NEAR(std::abs(e.p.v[1][k]), 2.0 * mu * vn, 0.01 * 2.0 * mu * vn);
@@ -184,16 +176,16 @@ TEST(ContactLaws, RollingResistanceStopsTheRollingAsTheModelsSolution) {
   const double dt = t_stop / 20000.0;
   Engine e = make(hertz_mindlin(0.0, dt, "epsd", mu_r),
                   {Vec3(0.008, 0.01, 0.01), Vec3(0.008 + 2 * r - delta, 0.01, 0.01)}, {r, r});
-  const std::size_t i = idx_of(e, 0), j = idx_of(e, 1);
+  const std::size_t i = index_of_id(e, 0), j = index_of_id(e, 1);
   hold(e, i, true);
   hold(e, j, false);
   e.p.w[2][i] = w0;
   double t = 0.0, t_zero = -1.0, worst = 0.0;
   for (int s = 0; s < 40000 && t_zero < 0.0; ++s) {
-    const double w_before = e.p.w[2][idx_of(e, 0)];
+    const double w_before = e.p.w[2][index_of_id(e, 0)];
     e.advance();
     t += dt;
-    const std::size_t ii = idx_of(e, 0);
+    const std::size_t ii = index_of_id(e, 0);
     const double m = std::hypot(e.pairs.rolling[0][0], e.pairs.rolling[1][0], e.pairs.rolling[2][0]);
     worst = std::max(worst, m / m_lim);
     const double w_now = e.p.w[2][ii];

@@ -6,6 +6,7 @@
 
 #include "runtime/engine.hpp"
 #include "runtime/runner.hpp"
+#include "tests/engine_test_support.hpp"
 
 using namespace munsat::runtime;
 
@@ -15,7 +16,6 @@ constexpr double kPi = 3.14159265358979323846;
 // An engine with an orthogonal cell of edge lengths c and spheres at physical positions x.
 Engine make(const Vec3& c, const std::vector<Vec3>& x, const std::vector<double>& r, double damping = 0.0,
             double friction_deg = 30.0, double dt = 0.0) {
-  Engine e;
   EngineParams ep;
   ep.density = 2650.0;
   ep.young = 1e8;
@@ -23,19 +23,10 @@ Engine make(const Vec3& c, const std::vector<Vec3>& x, const std::vector<double>
   ep.damping = damping;
   ep.dt_fixed = dt;
   ep.tan_phi = std::tan(friction_deg * kPi / 180.0);
-  e.set_params(ep);
-  e.H = c.asDiagonal();
-  for (std::size_t k = 0; k < x.size(); ++k)
-    e.p.add(Vec3(x[k][0] / c[0], x[k][1] / c[1], x[k][2] / c[2]), r[k], ep.density, static_cast<std::int64_t>(k));
-  e.update_dt();
-  return e;
+  return munsat::testing::engine_in_cell(ep, c, x, r);
 }
 
-std::size_t idx_of(const Engine& e, std::int64_t id) {
-  for (std::size_t k = 0; k < e.p.size(); ++k)
-    if (e.p.id[k] == id) return k;
-  return SIZE_MAX;
-}
+using munsat::testing::index_of_id;
 
 double mass(double r) { return 4.0 / 3.0 * kPi * r * r * r * 2650.0; }
 }  // namespace
@@ -65,7 +56,7 @@ TEST(RuntimePhysics, HeadOnCollisionConservesEnergyAndMatchesContactTime) {
   const double ke1 = e.kinetic_energy();
   EXPECT_NEAR(ke1, ke0, 1e-5 * ke0);
   // elastic rebound: the velocities are reversed
-  const std::size_t a = idx_of(e, 0), b = idx_of(e, 1);
+  const std::size_t a = index_of_id(e, 0), b = index_of_id(e, 1);
   EXPECT_NEAR(e.p.v[0][a], -v0, 1e-5 * v0);
   EXPECT_NEAR(e.p.v[0][b], v0, 1e-5 * v0);
 }
@@ -76,7 +67,7 @@ TEST(RuntimePhysics, SlidingStartsExactlyAtCoulombLimit) {
   const double r = 1e-3, delta = 2e-6, w = 0.3, phi = 25.0;
   Engine e = make(Vec3(0.02, 0.02, 0.02), {Vec3(0.008, 0.01, 0.01), Vec3(0.008 + 2 * r - delta, 0.01, 0.01)}, {r, r},
                   0.0, phi, 1e-6);
-  const std::size_t j = idx_of(e, 1), i = idx_of(e, 0);
+  const std::size_t j = index_of_id(e, 1), i = index_of_id(e, 0);
   e.p.w[2][j] = w;
   const double kn = LinearNormal::stiffness_of(1e8, r, r);
   const double ks = 0.25 * kn;
@@ -130,7 +121,7 @@ TEST(RuntimePhysics, PairAcrossPeriodicBoundaryInteractsLikeInside) {
     e.update_dt();
     for (int s = 0; s < 300; ++s) {
       e.advance();
-      const std::size_t a = idx_of(e, 0);
+      const std::size_t a = index_of_id(e, 0);
       fhist.push_back(Vec3(e.p.f[0][a], e.p.f[1][a], e.p.f[2][a]));
       fsx.push_back(e.p.t[0][a] + e.p.t[1][a] + e.p.t[2][a]);
     }
@@ -157,8 +148,8 @@ TEST(RuntimePhysics, StressEqualsHandComputedLoveWeberSum) {
   const std::vector<Vec3> x = {Vec3(0.0015, 0.0025, 0.0035), Vec3(0.0036, 0.0027, 0.0035), Vec3(0.0057, 0.0024, 0.0036)};
   // contacts: 0-1 (inside, |l| ~ 2.11 mm < 2.2) and 2-0 across x: l = x0 + (6 mm, 0, 0) - x2
   Engine e = make(c, x, r, 0.0, 30.0, 1e-7);
-  e.p.w[2][idx_of(e, 1)] = 50.0;
-  e.p.w[1][idx_of(e, 2)] = -40.0;
+  e.p.w[2][index_of_id(e, 1)] = 50.0;
+  e.p.w[1][index_of_id(e, 2)] = -40.0;
   e.compute_forces();  // contacts form and take one shear increment from the spins
   const double dt = e.dt;
   const std::vector<std::array<int, 2>> cont = {{0, 1}, {2, 0}};

@@ -37,14 +37,17 @@ import sys
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 E, NU, RHO, PHI_DEG, RATE, TARGET = 1e8, 0.25, 2650.0, 30.0, 20.0, 0.01
 
-PREPARE = """[material]
+# The Hertz-Mindlin material of both munsat-run scenes (E, NU, RHO, PHI_DEG above).
+MATERIAL = """[material]
 density = 2650.0
 young = 1.0e8
 normal = "hertz"
 tangential = "mindlin"
 poisson = 0.25
 friction_deg = 30.0
-[particles]
+"""
+
+PREPARE = MATERIAL + """[particles]
 count = 1000
 radius_min = 11.875e-6
 radius_max = 13.125e-6
@@ -62,14 +65,7 @@ p = 20.0e3
 friction_deg = 0.0
 """
 
-SHEAR = """[material]
-density = 2650.0
-young = 1.0e8
-normal = "hertz"
-tangential = "mindlin"
-poisson = 0.25
-friction_deg = 30.0
-[particles]
+SHEAR = MATERIAL + """[particles]
 file = "packing.txt"
 allow_overlap = true
 [integrator]

@@ -6,10 +6,12 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <fmt/format.h>
 #include <toml++/toml.h>
 
 #include "common/input_error.hpp"
 #include "runtime/contact/laws.hpp"
+#include "runtime/packing.hpp"
 
 namespace munsat::runtime {
 
@@ -440,9 +442,16 @@ Scene parse_scene(const std::string& text, const std::string& source,
       };
       switch (st.type) {
         case StageType::generate:
-          st.porosity = r.num("porosity", st.porosity, 0.4, 1.0, true, false, "[0.4, 1)");
+          st.method = r.str("method", st.method);
+          if (st.method != "insert" && st.method != "quench")
+            throw InputError(pre + ".method", "\"" + st.method + "\"", "\"insert\" or \"quench\"");
+          if (st.method == "insert")
+            st.porosity = r.num("porosity", st.porosity, 0.4, 1.0, true, false, "[0.4, 1) (method insert)");
+          else
+            st.porosity = r.num("porosity", st.porosity, kQuenchMinPorosity, 1.0, true, false,
+                                fmt::format("[{}, 1) (method quench)", kQuenchMinPorosity));
           st.seed = r.integer("seed", st.seed, 0, INT64_MAX, "an integer >= 0");
-          allowed += ", porosity, seed";
+          allowed += ", method, porosity, seed";
           break;
         case StageType::compact:
           servo();

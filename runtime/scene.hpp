@@ -22,6 +22,7 @@ struct StageSpec {
   // generate
   double porosity = 0.75;
   std::int64_t seed = 1;
+  std::string method = "insert";  // "insert" (random sequential insertion) or "quench" (runtime/packing.hpp)
   // compact / stabilize / triaxial (servo)
   double p = 20e3;                                              // target mean stress (Pa)
   double friction_deg = std::numeric_limits<double>::quiet_NaN();  // NaN: material's

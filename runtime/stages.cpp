@@ -8,13 +8,13 @@
 #include <cmath>
 
 #include "common/input_error.hpp"
+#include "runtime/packing.hpp"
 #include "runtime/runner.hpp"
 
 namespace munsat::runtime {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
-double u01(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * 0x1.0p-53; }
 double wall_now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -24,48 +24,61 @@ void Runner::generate(const StageSpec& s) {
   rng.seed(static_cast<std::uint64_t>(s.seed));
   const std::size_t n = static_cast<std::size_t>(sc.count);
   std::vector<double> r(n);
-  double vs = 0.0, rmax = 0.0;
+  double vs = 0.0;
   for (auto& x : r) {
-    x = sc.radius_min + (sc.radius_max - sc.radius_min) * u01(rng);
+    x = sc.radius_min + (sc.radius_max - sc.radius_min) * uniform01(rng);
     vs += 4.0 / 3.0 * kPi * x * x * x;
-    rmax = std::max(rmax, x);
   }
   const double Lc = std::cbrt(vs / (1.0 - s.porosity));
-  const int nb = std::max(1, static_cast<int>(std::floor(Lc / (2.0 * rmax))));
-  std::vector<std::vector<std::int32_t>> grid(static_cast<std::size_t>(nb) * nb * nb);
+  // progress lines (output.progress_interval) with an ETA: insertion from the spheres left at the
+  // current rate, the quench from the trend of its convergence measure (runtime/stage_eta.hpp)
+  const double t0 = wall_now();
+  double last = t0;
+  const bool show = !opt.quiet && sc.progress_interval > 0.0;
   std::vector<Vec3> xs;
-  xs.reserve(n);
-  auto bidx = [&](int a, int b, int c) { return (static_cast<std::size_t>(a) * nb + b) * nb + c; };
-  for (std::size_t k = 0; k < n; ++k) {
-    bool placed = false;
-    for (int attempt = 0; attempt < 200000 && !placed; ++attempt) {
-      Vec3 x(Lc * u01(rng), Lc * u01(rng), Lc * u01(rng));
-      int b[3];
-      for (int d = 0; d < 3; ++d) b[d] = std::min(nb - 1, static_cast<int>(x[d] / Lc * nb));
-      bool ok = true;
-      const int lo = nb < 3 ? 0 : -1, hi = nb < 3 ? nb - 1 : 1;
-      for (int dx = lo; dx <= hi && ok; ++dx)
-        for (int dy = lo; dy <= hi && ok; ++dy)
-          for (int dz = lo; dz <= hi && ok; ++dz) {
-            const int cx = nb < 3 ? dx : (b[0] + dx + nb) % nb, cy = nb < 3 ? dy : (b[1] + dy + nb) % nb,
-                      cz = nb < 3 ? dz : (b[2] + dz + nb) % nb;
-            for (std::int32_t o : grid[bidx(cx, cy, cz)]) {
-              Vec3 d = xs[o] - x;
-              for (int c = 0; c < 3; ++c) d[c] -= Lc * std::round(d[c] / Lc);
-              const double rs = r[k] + r[o];
-              if (d.squaredNorm() < rs * rs) { ok = false; break; }
-            }
-          }
-      if (ok) {
-        grid[bidx(b[0], b[1], b[2])].push_back(static_cast<std::int32_t>(k));
-        xs.push_back(x);
-        placed = true;
-      }
-    }
-    if (!placed)
+  if (s.method == "quench") {
+    ConvergenceEta eta;
+    std::int64_t it_last = 0;
+    const auto tick = [&](std::int64_t it, double c) {
+      const double now = wall_now();
+      if (!show || now - last < sc.progress_interval) return;
+      const double ips = static_cast<double>(it - it_last) / (now - last);
+      const double left = eta.steps_left(st.index, it, c);
+      const std::string e = std::isfinite(left) && ips > 0
+                                ? fmt::format("{:.0f} s (c = {:.3g}, falling)", left / ips, c)
+                                : fmt::format("<= {:.0f} s (iteration limit; c = {:.3g}, not falling)",
+                                              static_cast<double>(kQuenchMaxIterations - it) / std::max(ips, 1e-300), c);
+      fmt::print("[{} generate] quench: iteration {}  c {:.3g}  {:.0f} iterations/s  ETA {}\n", s.file_index, it, c, ips, e);
+      std::fflush(stdout);
+      last = now;
+      it_last = it;
+    };
+    QuenchResult g = quench_packing(std::move(r), Lc, rng, kQuenchMaxIterations, tick);
+    if (!g.converged)
+      throw InputError(s.key + ".porosity", fmt::format("{}", s.porosity),
+                       fmt::format("too dense to remove every overlap of {} spheres in {} iterations (method quench; "
+                                   "largest relative overlap left {:.3g}); use a larger porosity (random close packing is ~0.36)",
+                                   n, g.iterations, g.max_overlap));
+    if (!opt.quiet)
+      fmt::print("stage {} generate: quench: {} iterations, {} list builds, {:.2f} s, every gap >= {:.3g} (r_i + r_j)\n",
+                 s.file_index, g.iterations, g.builds, wall_now() - t0, -g.max_overlap);
+    xs = std::move(g.x);
+    r = std::move(g.r);
+  } else {
+    const auto tick = [&](std::size_t k) {
+      const double now = wall_now();
+      if (!show || now - last < sc.progress_interval) return;
+      const double rate = static_cast<double>(k) / (now - t0);
+      fmt::print("[{} generate] insert: {} of {} spheres  ETA {:.0f} s\n", s.file_index, k, n,
+                 rate > 0 ? static_cast<double>(n - k) / rate : 0.0);
+      std::fflush(stdout);
+      last = now;
+    };
+    if (!insert_random(r, Lc, rng, 200000, xs, tick))
       throw InputError(s.key + ".porosity", fmt::format("{}", s.porosity),
                        fmt::format("too dense to insert {} random spheres without overlap; use a larger porosity "
-                                   "(random insertion works up to a solid fraction of about 0.3)", n));
+                                   "(random insertion works up to a solid fraction of about 0.3; method quench "
+                                   "reaches {})", n, kQuenchMinPorosity));
   }
   eng.p = Particles{};
   eng.pairs = Pairs{};

@@ -1,7 +1,7 @@
 # munsat_runtime: the DEM (engine, scene, stages, output); munsat-run: its CLI.
 add_library(munsat_runtime STATIC engine.cpp neighbour_list.cpp force_pass.cpp force_pass_dry.cpp
   force_pass_wet.cpp integrator.cpp simd_level.cpp scene.cpp runner.cpp stages.cpp output_columns.cpp vtk_output.cpp
-  checkpoint.cpp packing.cpp cli.cpp hdf5_series.cpp health_check.cpp wet_coupling.cpp scene_table.cpp)
+  checkpoint.cpp packing.cpp cli.cpp omp_wait.cpp hdf5_series.cpp health_check.cpp wet_coupling.cpp scene_table.cpp)
 # Public: Eigen (engine.hpp); the rest is used in the .cpp files only (munsat_tablegen: tables made
 # for a scene, scene_table.cpp).
 target_link_libraries(munsat_runtime PUBLIC munsat_common Eigen3::Eigen

@@ -18,10 +18,29 @@ Bad input raises ``munsat.InputError`` (a ValueError) with ``.key``, ``.value``,
 """
 import os
 
-import numpy as np
 
-from ._errors import FileFormatError, InputError, RunFailure
-from . import _core
+def _bounded_omp_spin():
+    """munsat-run's OpenMP default in this process: GOMP_SPINCOUNT (a bounded spin before sleeping,
+    runtime/README.md "Determinism and threads") when neither OMP_WAIT_POLICY nor GOMP_SPINCOUNT is
+    set. libgomp reads its environment once, when it is loaded, so this acts only if no module
+    imported before munsat has loaded libgomp; otherwise the process keeps the wait policy it has."""
+    if "OMP_WAIT_POLICY" in os.environ or "GOMP_SPINCOUNT" in os.environ:
+        return
+    try:
+        with open("/proc/self/maps") as f:
+            if "libgomp" in f.read():
+                return
+    except OSError:
+        return
+    os.environ["GOMP_SPINCOUNT"] = "10000"  # runtime/omp_wait.hpp, kSpinCount
+
+
+_bounded_omp_spin()
+
+import numpy as np  # noqa: E402
+
+from ._errors import FileFormatError, InputError, RunFailure  # noqa: E402
+from . import _core  # noqa: E402
 from ._arrays import broadcast, check_choice, is_scalar, reshape_columns, threads_arg
 from ._run import RunInterrupted, RunResult, Scene, resume, run
 

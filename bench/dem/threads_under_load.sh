@@ -1,0 +1,39 @@
+#!/bin/sh
+# 1 and 2 threads of munsat-run under each OpenMP wait policy, on a quiet machine and with two
+# competing CPU-bound processes (yes > /dev/null, twice), in interleaved rounds: the strain_path
+# stage's steady wall time (s) of bench/dem/shear.toml on a packing (bench/dem/prepare.toml).
+# Usage: bench/dem/threads_under_load.sh MUNSAT_RUN PACKING [ROUNDS]
+# Settings: "munsat" = neither OMP_WAIT_POLICY nor GOMP_SPINCOUNT set (munsat-run's default: it
+# re-executes itself with a bounded spin); "libgomp" = libgomp's own default (the guard
+# MUNSAT_RUN_OMP_SPIN=1 stops the re-execution); "passive"; "spin1000" = GOMP_SPINCOUNT=1000.
+set -eu
+BIN=$(realpath "$1"); PACK=$(realpath "$2"); ROUNDS=${3:-3}
+SCENE=$(realpath "$(dirname "$0")/shear.toml")
+WORK=$(mktemp -d)
+cd "$WORK"
+run() {  # threads setting
+  case $2 in
+    munsat) e="";;
+    libgomp) e="MUNSAT_RUN_OMP_SPIN=1";;
+    passive) e="OMP_WAIT_POLICY=passive";;
+    spin1000) e="GOMP_SPINCOUNT=1000";;
+  esac
+  t=$(env -u OMP_WAIT_POLICY -u GOMP_SPINCOUNT -u MUNSAT_RUN_OMP_SPIN $e "$BIN" "$SCENE" --threads "$1" \
+      --set particles.file=\""$PACK"\" --set stage.0.max_steps=1020 | sed -n 's/.*steady wall \([0-9.]*\) s.*/\1/p')
+  printf ' %s' "$t"
+}
+rounds() {
+  for r in $(seq "$ROUNDS"); do
+    printf '%s | %s |' "$1" "$r"
+    run 1 munsat; run 2 munsat; run 2 libgomp; run 2 passive; run 2 spin1000
+    printf '  (load %s)\n' "$(cut -d' ' -f1-3 /proc/loadavg)"
+  done
+}
+echo "machine | round | 1 thread munsat | 2 munsat | 2 libgomp | 2 passive | 2 spin1000"
+rounds quiet
+yes > /dev/null & Y1=$!
+yes > /dev/null & Y2=$!
+trap 'kill $Y1 $Y2 2>/dev/null' EXIT
+rounds "2 competitors"
+kill $Y1 $Y2
+rm -rf "$WORK"

@@ -19,7 +19,7 @@
 // image with libgomp's default; set OMP_WAIT_POLICY or GOMP_SPINCOUNT there yourself.
 namespace munsat::runtime {
 
-inline constexpr const char* kSpinCount = "10000";
+inline constexpr const char* kSpinCount = "1000";
 inline constexpr const char* kGuard = "MUNSAT_RUN_OMP_SPIN";
 
 // Called first in main(): returns only when no re-execution is needed or execv failed (then the
@@ -27,7 +27,7 @@ inline constexpr const char* kGuard = "MUNSAT_RUN_OMP_SPIN";
 void choose_omp_wait(char** argv);
 
 // The wait policy this process's libgomp read, for the summary line, e.g.
-// "GOMP_SPINCOUNT=10000 (munsat-run's default)" or "OMP_WAIT_POLICY=passive".
+// "GOMP_SPINCOUNT=1000 (munsat-run's default)" or "OMP_WAIT_POLICY=passive".
 const char* omp_wait_description();
 
 }  // namespace munsat::runtime

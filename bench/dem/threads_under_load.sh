@@ -5,9 +5,11 @@
 # Usage: bench/dem/threads_under_load.sh MUNSAT_RUN PACKING [ROUNDS]
 # Settings: "munsat" = neither OMP_WAIT_POLICY nor GOMP_SPINCOUNT set (munsat-run's default: it
 # re-executes itself with a bounded spin); "libgomp" = libgomp's own default (the guard
-# MUNSAT_RUN_OMP_SPIN=1 stops the re-execution); "passive"; "spin1000" = GOMP_SPINCOUNT=1000.
+# MUNSAT_RUN_OMP_SPIN=1 stops the re-execution); "passive"; "spinN" = GOMP_SPINCOUNT=N.
+# SETTINGS (environment) lists the 2-thread settings of a round, default "munsat libgomp passive spin10000".
 set -eu
 BIN=$(realpath "$1"); PACK=$(realpath "$2"); ROUNDS=${3:-3}
+SETTINGS=${SETTINGS:-munsat libgomp passive spin10000}
 SCENE=$(realpath "$(dirname "$0")/shear.toml")
 WORK=$(mktemp -d)
 cd "$WORK"
@@ -16,7 +18,7 @@ run() {  # threads setting
     munsat) e="";;
     libgomp) e="MUNSAT_RUN_OMP_SPIN=1";;
     passive) e="OMP_WAIT_POLICY=passive";;
-    spin1000) e="GOMP_SPINCOUNT=1000";;
+    spin*) e="GOMP_SPINCOUNT=${2#spin}";;
   esac
   t=$(env -u OMP_WAIT_POLICY -u GOMP_SPINCOUNT -u MUNSAT_RUN_OMP_SPIN $e "$BIN" "$SCENE" --threads "$1" \
       --set particles.file=\""$PACK"\" --set stage.0.max_steps=1020 | sed -n 's/.*steady wall \([0-9.]*\) s.*/\1/p')
@@ -25,11 +27,12 @@ run() {  # threads setting
 rounds() {
   for r in $(seq "$ROUNDS"); do
     printf '%s | %s |' "$1" "$r"
-    run 1 munsat; run 2 munsat; run 2 libgomp; run 2 passive; run 2 spin1000
+    run 1 munsat
+    for s in $SETTINGS; do run 2 "$s"; done
     printf '  (load %s)\n' "$(cut -d' ' -f1-3 /proc/loadavg)"
   done
 }
-echo "machine | round | 1 thread munsat | 2 munsat | 2 libgomp | 2 passive | 2 spin1000"
+echo "machine | round | 1 thread munsat | 2 threads: $SETTINGS"
 rounds quiet
 yes > /dev/null & Y1=$!
 yes > /dev/null & Y2=$!

@@ -32,7 +32,7 @@ def _bounded_omp_spin():
                 return
     except OSError:
         return
-    os.environ["GOMP_SPINCOUNT"] = "10000"  # runtime/omp_wait.hpp, kSpinCount
+    os.environ["GOMP_SPINCOUNT"] = "1000"  # runtime/omp_wait.hpp, kSpinCount
 
 
 _bounded_omp_spin()

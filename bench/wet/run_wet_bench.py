@@ -110,7 +110,7 @@ def main():
     ap.add_argument("--warm", type=int, default=20)
     ap.add_argument("--rate", type=float, default=20.0)
     ap.add_argument("--ustar", type=float, default=20.0)
-    ap.add_argument("--repeat", type=int, default=2, help="runs per configuration, the fastest is kept")
+    ap.add_argument("--repeat", type=int, default=2, help="rounds (each runs every configuration once), the fastest run of each is kept")
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--work", default="/tmp/munsat_wet_bench")
     ap.add_argument("--packing", default="", help="reuse this exported packing (default: WORK/packing.txt, "
@@ -118,9 +118,14 @@ def main():
     ap.add_argument("--skip", default="", help="comma list of codes to skip (munsat, yade, liggghts)")
     ap.add_argument("--results", default=os.path.join(ROOT, "bench", "results"))
     ap.add_argument("--omp-wait-policy", default="unset",
-                    help="OMP_WAIT_POLICY for munsat-run and YADE; 'unset' (default) keeps libgomp's default, "
-                         "what a user gets (as bench/dem/run_bench.py)")
+                    help="OMP_WAIT_POLICY for munsat-run and YADE; 'unset' (default): what a user gets "
+                         "(munsat-run's bounded spin, YADE's libgomp default; as bench/dem/run_bench.py)")
     a = ap.parse_args()
+    # paths given relative to the caller's directory (the runs start in the work folder)
+    for key in ("munsat", "tablegen", "capdir", "table", "work", "results"):
+        setattr(a, key, os.path.abspath(getattr(a, key)))
+    if a.packing:
+        a.packing = os.path.abspath(a.packing)
     policy = None if a.omp_wait_policy == "unset" else a.omp_wait_policy  # None: unset in the child (dem.run)
     os.makedirs(a.work, exist_ok=True)
     _, load0 = dem.machine_state()
@@ -166,76 +171,88 @@ def main():
         print(f"  {code} {'wet' if wet else 'dry'} {t}: {r['steps']} steps in {r['wall_s']:.3f} s, "
               f"{r['contacts']:.0f} contacts{extra}")
 
-    # munsat-run dry first: its dt and contact count define the others (as in bench/dem).
+    # Rounds: each round runs every code, thread count and state (dry, wet) once, in turn, so that every
+    # configuration sees the same machine load; the best of --repeat rounds is kept. munsat-run dry runs
+    # first in each round: its dt and contact count define the others (as in bench/dem).
     dt, nc_ref = None, None
     munsat_wet_note = ""
-    for t in threads:
-        if "munsat" in skip:
-            break
-        runs, wet_runs = [], []
-        for k in range(a.repeat):  # dry and wet interleaved
-            out, _ = dem.run([a.munsat, os.path.join(ROOT, "bench", "dem", "shear.toml"), "--threads", str(t),
-                              "--set", f"particles.file={packing}", "--set", f"stage.0.max_steps={a.steps + a.warm}",
-                              "--set", f"stage.0.rate={a.rate}"], a.work, env={"OMP_WAIT_POLICY": policy},
-                             log=os.path.join(a.work, f"munsat_dry_{t}_{k}.log"))
-            dt_k, r = parse_munsat(out)
-            dt = dt or dt_k
-            runs.append(r)
-            # munsat-run wet (bench/wet/shear_wet.toml); "pending" if munsat-run rejects it.
-            if munsat_wet_note:
-                continue
-            res = try_run([a.munsat, os.path.join(HERE, "shear_wet.toml"), "--threads", str(t),
-                           "--set", f"particles.file={packing}", "--set", f"material.table={os.path.abspath(a.table)}",
-                           "--set", f"stage.0.u_c={u_c!r}", "--set", f"stage.1.max_steps={a.steps + a.warm}",
-                           "--set", f"stage.1.rate={a.rate}"], a.work, env={"OMP_WAIT_POLICY": policy},
-                          log=os.path.join(a.work, f"munsat_wet_{t}_{k}.log"))
-            if res is None:
-                log = open(os.path.join(a.work, f"munsat_wet_{t}_{k}.log")).read().strip().splitlines()
-                munsat_wet_note = "pending: " + (log[-1] if log else "munsat-run failed")
-                continue
-            wet_runs.append(parse_munsat(res[0])[1])
-        r = best(runs)
-        nc_ref = nc_ref or r["contacts"]
-        add("munsat-run", False, t, r)
-        add("munsat-run", True, t, best(wet_runs) if not munsat_wet_note else None, munsat_wet_note)
+    runs = {}  # (code, wet, threads) -> list of results
+
+    def munsat_round(t, k):
+        nonlocal dt, munsat_wet_note
+        out, _ = dem.run([a.munsat, os.path.join(ROOT, "bench", "dem", "shear.toml"), "--threads", str(t),
+                          "--set", f"particles.file={packing}", "--set", f"stage.0.max_steps={a.steps + a.warm}",
+                          "--set", f"stage.0.rate={a.rate}"], a.work, env={"OMP_WAIT_POLICY": policy},
+                         log=os.path.join(a.work, f"munsat_dry_{t}_{k}.log"))
+        dt_k, r = parse_munsat(out)
+        dt = dt or dt_k
+        runs.setdefault(("munsat-run", False, t), []).append(r)
+        # munsat-run wet (bench/wet/shear_wet.toml); "pending" if munsat-run rejects it.
+        if munsat_wet_note:
+            return
+        res = try_run([a.munsat, os.path.join(HERE, "shear_wet.toml"), "--threads", str(t),
+                       "--set", f"particles.file={packing}", "--set", f"material.table={a.table}",
+                       "--set", f"stage.0.u_c={u_c!r}", "--set", f"stage.1.max_steps={a.steps + a.warm}",
+                       "--set", f"stage.1.rate={a.rate}"], a.work, env={"OMP_WAIT_POLICY": policy},
+                      log=os.path.join(a.work, f"munsat_wet_{t}_{k}.log"))
+        if res is None:
+            log = open(os.path.join(a.work, f"munsat_wet_{t}_{k}.log")).read().strip().splitlines()
+            munsat_wet_note = "pending: " + (log[-1] if log else "munsat-run failed")
+            return
+        runs.setdefault(("munsat-run", True, t), []).append(parse_munsat(res[0])[1])
+
+    def yade_round(t, k):
+        for wet in (False, True):
+            env = {"PACKING": packing, "STEPS": str(a.steps), "WARM": str(a.warm), "DT": repr(dt),
+                   "RATE": repr(a.rate), "OMP_WAIT_POLICY": policy}
+            script = os.path.join(ROOT, "bench", "dem", "yade_shear.py")
+            if wet:
+                env.update({"CAPDIR": a.capdir, "UC": repr(u_c), "GAMMA": repr(GAMMA)})
+                script = os.path.join(HERE, "yade_wet_shear.py")
+            out, _ = dem.run(["yade", f"-j{t}", "-n", "-x", script], a.work, env=env,
+                             log=os.path.join(a.work, f"yade_{'wet' if wet else 'dry'}_{t}_{k}.out"))
+            line = [l for l in out.splitlines() if l.startswith("RESULT ")][-1]
+            runs.setdefault(("YADE", wet, t), []).append(json.loads(line[len("RESULT "):]))
+
+    liggghts_inputs = []
+
+    def liggghts_round(t, k):
+        if not liggghts_inputs:
+            dry_inp, _ = dem.write_liggghts(a.work, H, rows, dt, a.steps, a.warm, a.rate)
+            liggghts_inputs.extend([dry_inp, liggghts_wet_input(a.work, dry_inp, liquid_content)])
+        for wet, inp in ((False, liggghts_inputs[0]), (True, liggghts_inputs[1])):
+            name = f"{'wet' if wet else 'dry'}_{t}_{k}"
+            cmd = ["liggghts", "-in", os.path.basename(inp), "-log", f"log.liggghts_{name}", "-echo", "none"]
+            if t > 1:
+                cmd = ["mpirun", "--oversubscribe", "-np", str(t)] + cmd
+            out, _ = dem.run(cmd, a.work, env=MPI_ENV, log=os.path.join(a.work, f"liggghts_{name}.out"))
+            wall, procs, steps, nc, _ = dem.parse_liggghts(out)  # the DEM benchmark parser
+            runs.setdefault(("LIGGGHTS", wet, t), []).append({"steps": steps, "wall_s": wall, "contacts": nc,
+                                                              "procs": procs})
+
+    codes = [(c, f) for c, f in (("munsat", munsat_round), ("yade", yade_round), ("liggghts", liggghts_round))
+             if c not in skip]
+    for k in range(a.repeat):
+        for code, fn in codes:
+            if code != "munsat" and dt is None:
+                dt = 5.95e-8
+                print(f"no munsat-run dry run: dt = {dt} s")
+            for t in threads:
+                fn(t, k)
+    for code, label in (("munsat", "munsat-run"), ("yade", "YADE"), ("liggghts", "LIGGGHTS")):
+        if code in skip:
+            continue
+        for t in threads:
+            for wet in (False, True):
+                if code == "munsat" and wet and munsat_wet_note:
+                    add(label, True, t, None, munsat_wet_note)
+                    continue
+                r = best(runs.get((label, wet, t), []))
+                if code == "munsat" and not wet and r:
+                    nc_ref = nc_ref or r["contacts"]
+                add(label, wet, t, r)
     if dt is None:
         dt = 5.95e-8
-        print(f"no munsat-run dry run: dt = {dt} s")
-
-    if "yade" not in skip:
-        for t in threads:
-            runs = {False: [], True: []}
-            for k in range(a.repeat):  # dry and wet interleaved: both see the same machine load
-                for wet in (False, True):
-                    env = {"PACKING": packing, "STEPS": str(a.steps), "WARM": str(a.warm), "DT": repr(dt),
-                           "RATE": repr(a.rate), "OMP_WAIT_POLICY": policy}
-                    script = os.path.join(ROOT, "bench", "dem", "yade_shear.py")
-                    if wet:
-                        env.update({"CAPDIR": os.path.abspath(a.capdir), "UC": repr(u_c), "GAMMA": repr(GAMMA)})
-                        script = os.path.join(HERE, "yade_wet_shear.py")
-                    out, _ = dem.run(["yade", f"-j{t}", "-n", "-x", script], a.work, env=env,
-                                     log=os.path.join(a.work, f"yade_{'wet' if wet else 'dry'}_{t}_{k}.out"))
-                    line = [l for l in out.splitlines() if l.startswith("RESULT ")][-1]
-                    runs[wet].append(json.loads(line[len("RESULT "):]))
-            for wet in (False, True):
-                add("YADE", wet, t, best(runs[wet]))
-
-    if "liggghts" not in skip:
-        dry_inp, _ = dem.write_liggghts(a.work, H, rows, dt, a.steps, a.warm, a.rate)
-        wet_inp = liggghts_wet_input(a.work, dry_inp, liquid_content)
-        for t in threads:
-            runs = {False: [], True: []}
-            for k in range(a.repeat):  # dry and wet interleaved
-                for wet, inp in ((False, dry_inp), (True, wet_inp)):
-                    name = f"{'wet' if wet else 'dry'}_{t}_{k}"
-                    cmd = ["liggghts", "-in", os.path.basename(inp), "-log", f"log.liggghts_{name}", "-echo", "none"]
-                    if t > 1:
-                        cmd = ["mpirun", "--oversubscribe", "-np", str(t)] + cmd
-                    out, _ = dem.run(cmd, a.work, env=MPI_ENV, log=os.path.join(a.work, f"liggghts_{name}.out"))
-                    wall, procs, steps, nc, _ = dem.parse_liggghts(out)  # the DEM benchmark parser
-                    runs[wet].append({"steps": steps, "wall_s": wall, "contacts": nc, "procs": procs})
-            for wet in (False, True):
-                add("LIGGGHTS", wet, t, best(runs[wet]))
 
     nc_used = nc_ref or next((r["contacts"] for r in results if not r["wet"] and not r.get("pending")), 0)
     if not nc_used:
@@ -271,7 +288,8 @@ def main():
         f.write("# Wet DEM throughput: munsat-run vs YADE capillary law vs LIGGGHTS easo, dry and wet\n\n")
         f.write(f"Generated by `{command}` on {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, CPU: {cpu} "
                 f"({os.cpu_count()} cores), load average at the end {' '.join(load)} (the machine is shared: other "
-                f"jobs ran at the same time). Best of {a.repeat} runs per configuration, dry and wet runs interleaved; "
+                f"jobs ran at the same time). Best of {a.repeat} rounds per configuration (each round runs every code, thread count and state once, in "
+                f"turn); "
                 f"OMP_WAIT_POLICY={a.omp_wait_policy} for munsat-run and YADE. "
                 f"munsat-run: {os.path.relpath(a.munsat, ROOT)}, built from the work tree at {tree}.\n\n")
         f.write(f"Scene: the DEM benchmark packing ({n} spheres, mean radius {r_mean * 1e6:.4g} um, "

@@ -149,6 +149,7 @@ const char* Engine::simd_variant() {
 }
 
 void Engine::compute_forces() {
+  threads_.before_step(p.size());
   if (dt <= 0.0) update_dt();
   if (list_invalid()) build_list();
   if (wet && pairs.capillary.size() != pairs.size())

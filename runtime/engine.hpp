@@ -22,6 +22,7 @@
 #include "runtime/dem_state.hpp"
 #include "runtime/force_pass.hpp"
 #include "runtime/neighbour_list.hpp"
+#include "runtime/thread_governor.hpp"
 
 namespace munsat::runtime {
 
@@ -101,6 +102,10 @@ class Engine {
   // Throws std::runtime_error on a bad MUNSAT_SIMD.
   static const char* simd_variant();
 
+  // The thread count of each step (runtime/thread_governor.hpp): the requested one, or one thread
+  // while that is faster on a busy machine.
+  const ThreadGovernor& thread_governor() const { return threads_; }
+
   // Measurements.
   double kinetic_energy() const;  // translational (fluctuating) + rotational (J)
   double porosity() const;
@@ -114,6 +119,7 @@ class Engine {
   double capillary_range_ = 0.0;
   ForcePass forces_;
   KinematicsSnapshot kin_;
+  ThreadGovernor threads_;
 };
 
 }  // namespace munsat::runtime

@@ -303,13 +303,22 @@ void Runner::print_stage_end(const StageSpec& s, const Measure& m) {
              st.stage_step > 20 ? st.stage_step - 20 : 0);
 }
 
+namespace {
+// "" unless the run went on with one thread for part of its steps (a busy machine)
+std::string one_thread_note(const ThreadGovernor& g) {
+  const double f = g.fraction_one_thread();
+  return f > 0.0 ? fmt::format(" (1 thread in {:.0f} % of the steps: faster on this busy machine)", 100.0 * f) : "";
+}
+}  // namespace
+
 void Runner::print_summary(const char* simd, const std::string& ck) {
   const Measure& m = stage_ends_.back();
   const double wall = wall_now() - wall0_;
   fmt::print("munsat-run: finished {} stages, {} steps in {:.2f} s ({:.0f} steps/s, {} list builds, {} pairs in the list, "
-             "{} thread(s), {}, {} kernels)\n",
+             "{} thread(s){}, {}, {} kernels)\n",
              sc.stages.size(), eng.step, wall, wall > 0 ? static_cast<double>(eng.step) / wall : 0.0, eng.n_rebuilds,
-             eng.pairs.size(), omp_get_max_threads(), omp_wait_description(), simd);
+             eng.pairs.size(), eng.thread_governor().requested(), one_thread_note(eng.thread_governor()),
+             omp_wait_description(), simd);
   fmt::print("  final: p_cont = {:.3f} kPa, q_cont = {:.3f} kPa, porosity = {:.4f}, coordination = {:.3f} "
              "(mechanical {:.3f}, {} rattlers of {}), ||eps|| = {:.4g}, eps_v = {:.4g}\n",
              m.p / 1e3, m.q / 1e3, m.porosity, m.z, m.z_mech, m.n_rattlers, eng.p.size(), m.eps_norm, m.eps_v);

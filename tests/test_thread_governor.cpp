@@ -1,0 +1,80 @@
+// The thread governor (runtime/thread_governor.hpp) on synthetic step times: it keeps the requested
+// threads while they are faster, goes on with one thread while that is faster, comes back, and
+// leaves the count alone when told to or when the passes are serial anyway.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cstdlib>
+
+#include "runtime/thread_governor.hpp"
+
+using munsat::runtime::ThreadGovernor;
+
+namespace {
+
+// Runs `seconds` of steps whose time depends on the thread count in effect: t_one with one thread,
+// t_many with more; returns the fraction of those steps that ran with one thread.
+double simulate(ThreadGovernor& g, double& now, double seconds, double t_one, double t_many, std::size_t n = 10000) {
+  const double end = now + seconds;
+  long steps = 0, one = 0;
+  while (now < end) {
+    g.before_step(n, now);
+    const bool single = omp_get_max_threads() == 1;
+    now += single ? t_one : t_many;
+    ++steps;
+    one += single;
+  }
+  return static_cast<double>(one) / static_cast<double>(steps);
+}
+
+}  // namespace
+
+TEST(ThreadGovernor, KeepsTheThreadsWhileTheyAreFaster) {
+  omp_set_num_threads(2);
+  ThreadGovernor g;
+  double now = 100.0;
+  const double one = simulate(g, now, 20.0, 2e-3, 1.1e-3);
+  EXPECT_LT(one, 0.05);  // only the probes: 16 steps a second
+  EXPECT_EQ(g.fraction_one_thread(), 0.0);
+  EXPECT_EQ(g.requested(), 2);
+}
+
+TEST(ThreadGovernor, OneThreadWhileThatIsFasterAndBack) {
+  omp_set_num_threads(2);
+  ThreadGovernor g;
+  double now = 0.0;
+  EXPECT_GT(simulate(g, now, 20.0, 1e-3, 3e-3), 0.8);  // busy: one thread is faster
+  simulate(g, now, 20.0, 2e-3, 1.1e-3);  // the machine turns quiet: two threads win the next probe
+  EXPECT_LT(simulate(g, now, 20.0, 2e-3, 1.1e-3), 0.05);  // back to two threads
+  EXPECT_EQ(g.requested(), 2);
+  EXPECT_GT(g.fraction_one_thread(), 0.1);
+  EXPECT_LT(g.fraction_one_thread(), 0.5);
+}
+
+TEST(ThreadGovernor, ACountSetOutsideRestartsIt) {
+  omp_set_num_threads(2);
+  ThreadGovernor g;
+  double now = 0.0;
+  simulate(g, now, 5.0, 1e-3, 3e-3);
+  omp_set_num_threads(3);
+  g.before_step(10000, now);
+  EXPECT_EQ(g.requested(), 3);
+  EXPECT_EQ(omp_get_max_threads(), 3);
+}
+
+TEST(ThreadGovernor, FixedOrSerialLeavesTheCountAlone) {
+  omp_set_num_threads(2);
+  {
+    ThreadGovernor g;
+    double now = 0.0;
+    EXPECT_EQ(simulate(g, now, 10.0, 1e-3, 3e-3, 1000), 0.0);  // serial passes: nothing to gain
+  }
+  setenv("MUNSAT_THREADS_FIXED", "1", 1);
+  {
+    ThreadGovernor g;
+    double now = 0.0;
+    EXPECT_EQ(simulate(g, now, 10.0, 1e-3, 3e-3), 0.0);
+  }
+  unsetenv("MUNSAT_THREADS_FIXED");
+  EXPECT_EQ(omp_get_max_threads(), 2);
+}

@@ -188,3 +188,32 @@ TEST(RuntimeStages, ConvergenceEtaIsExactForGeometricDecay) {
   EXPECT_TRUE(std::isnan(eta.steps_left(2, 5300, c(100))));  // a new stage starts without a trend
   EXPECT_TRUE(std::isnan(eta.steps_left(2, 5400, std::nan(""))));
 }
+
+// A slow run (a large packing): progress lines only a few steps apart, c falling by less than
+// 1 % between two of them. The trend is then measured over as many lines as a 1 % fall takes and
+// carried on, counted down, in between: exact for a geometric decay once the first 1 % has
+// fallen; a measure that stops falling loses its estimate after one trend window.
+TEST(RuntimeStages, ConvergenceEtaOfASlowRunSpansSeveralLines) {
+  munsat::runtime::ConvergenceEta eta;
+  const double k = 1e-4;  // 0.2 % per line of 20 steps
+  const auto c = [&](std::int64_t step) { return 50.0 * std::exp(-k * static_cast<double>(step)); };
+  const double total = std::log(50.0) / k;
+  for (std::int64_t step = 0; step <= 100; step += 20)
+    EXPECT_TRUE(std::isnan(eta.steps_left(1, step, c(step)))) << step;  // less than 1 % so far
+  for (std::int64_t step = 120; step <= 2000; step += 20) {
+    const double left = eta.steps_left(1, step, c(step));
+    EXPECT_NEAR(left, total - static_cast<double>(step), 1e-9 * total) << step;
+  }
+  // flat from step 2000 on: the estimate counts down for one window (120 steps), then none
+  const double at = c(2000);
+  std::int64_t step = 2000;
+  bool gone = false;
+  for (int line = 1; line <= 12; ++line) {
+    step += 20;
+    const double left = eta.steps_left(1, step, at);
+    if (std::isnan(left)) { gone = true; break; }
+    EXPECT_LE(left, total - 2000.0);
+  }
+  EXPECT_TRUE(gone);
+  EXPECT_LE(step, 2000 + 2 * 120 + 20);
+}

@@ -4,6 +4,8 @@
 #include <array>
 #include <cmath>
 #include <iterator>
+#include <memory>
+#include <type_traits>
 
 #include <fmt/format.h>
 
@@ -267,6 +269,25 @@ constexpr std::size_t kNumStencilQuantities = kStencilQuantities.size();
 // The s-stencil of segment seg at local coordinate t: "linear" its two ends; "cubic" Lagrange
 // through the interval_nodes() of the uniform s axis (tau = position in node spacings from the
 // stencil's first node; exact at a node: weight 1 there, 0 elsewhere).
+// Lagrange weights w[0..count) at tau of the nodes 0, 1, ..., count - 1:
+// w_a = prod_{b != a} (tau - b) / prod_{b != a} (a - b); the denominators are exact integers,
+// +-a! (count - 1 - a)!, and the numerators products of the prefix and suffix factors. Count is
+// a std::size_t or a std::integral_constant (the same code, unrolled).
+template <class Count>
+void lagrange_uniform(Count count, double tau, double* w) {
+  static_assert(interp::kCrossPoints == 6, "kFactorial lists 0! .. 5!");
+  constexpr double kFactorial[interp::kCrossPoints] = {1, 1, 2, 6, 24, 120};
+  double prefix[interp::kCrossPoints], suffix[interp::kCrossPoints];
+  prefix[0] = 1.0;
+  for (std::size_t a = 1; a < count; ++a) prefix[a] = prefix[a - 1] * (tau - double(a - 1));
+  suffix[count - 1] = 1.0;
+  for (std::size_t a = count - 1; a > 0; --a) suffix[a - 1] = suffix[a] * (tau - double(a));
+  for (std::size_t a = 0; a < count; ++a) {
+    const double den = kFactorial[a] * kFactorial[count - 1 - a];
+    w[a] = ((count - 1 - a) % 2 ? -prefix[a] * suffix[a] : prefix[a] * suffix[a]) / den;
+  }
+}
+
 Stencil s_stencil(int seg, double t, std::size_t n_gap, Method m) {
   Stencil st;
   if (m == Method::kLinear) {
@@ -278,38 +299,37 @@ Stencil s_stencil(int seg, double t, std::size_t n_gap, Method m) {
   const auto [first, count] = interval_nodes(std::size_t(seg), n_gap, m);
   st.first = first;
   st.count = count;
-  // w_a = prod_{b != a} (tau - b) / prod_{b != a} (a - b); the denominators are exact integers,
-  // +-a! (count - 1 - a)!, and the numerators products of the prefix and suffix factors
-  static_assert(interp::kCrossPoints == 6, "kFactorial lists 0! .. 5!");
-  constexpr double kFactorial[interp::kCrossPoints] = {1, 1, 2, 6, 24, 120};
   const double tau = (double(seg) - double(first)) + t;
-  double prefix[interp::kCrossPoints], suffix[interp::kCrossPoints];
-  prefix[0] = 1.0;
-  for (std::size_t a = 1; a < count; ++a) prefix[a] = prefix[a - 1] * (tau - double(a - 1));
-  suffix[count - 1] = 1.0;
-  for (std::size_t a = count - 1; a > 0; --a) suffix[a - 1] = suffix[a] * (tau - double(a));
-  for (std::size_t a = 0; a < count; ++a) {
-    const double den = kFactorial[a] * kFactorial[count - 1 - a];
-    st.w[a] = ((count - 1 - a) % 2 ? -prefix[a] * suffix[a] : prefix[a] * suffix[a]) / den;
-  }
+  if (count == interp::kCrossPoints)  // the usual stencil: the same operations, unrolled
+    lagrange_uniform(std::integral_constant<std::size_t, interp::kCrossPoints>{}, tau, st.w.data());
+  else
+    lagrange_uniform(count, tau, st.w.data());
   return st;
 }
 
-// The record at (seg, t) from the node values of the stencil: nodes[i * stride + k] is quantity
-// kStencilQuantities[i] at s node ss.first + k.
-BridgeProperties assemble(const PairCurve& c, int seg, double t, const Stencil& ss, const double* nodes,
-                          std::size_t stride) {
-  double q[kNumStencilQuantities];
-  for (std::size_t i = 0; i < kNumStencilQuantities; ++i) {
-    const double* x = nodes + i * stride;
-    double v = 0;
-    if (ss.count == interp::kCrossPoints) {  // the usual stencil, unrolled (the same sum)
-      for (std::size_t k = 0; k < interp::kCrossPoints; ++k) v += ss.w[k] * x[k];
-    } else {
-      for (std::size_t k = 0; k < ss.count; ++k) v += ss.w[k] * x[k];
-    }
-    q[i] = TableSlice::in_log(kStencilQuantities[i]) ? std::exp(v) : v;
+// What a record takes from its curve besides the node values (PairCurve and PreparedPairCurve
+// hold the same doubles).
+struct RecordFrame {
+  double r, theta_deg, ustar, n_seg, rupture_gap, min_gap;
+  const PairCurve::Segment* segments;
+};
+
+// The record at (seg, t) from the node values of the stencil: nodes[k * kRow + i] is quantity
+// kStencilQuantities[i] at s node ss.first + k (the quantities of one node side by side, so the
+// 12 sums run in SIMD lanes; each is still w[0] x[0] + w[1] x[1] + ... in node order).
+BridgeProperties assemble(const RecordFrame& c, int seg, double t, const Stencil& ss, const double* nodes) {
+  constexpr std::size_t kRow = PreparedPairCurve::kRow;
+  static_assert(kRow == kNumStencilQuantities);
+  double q[kRow] = {};
+  if (ss.count == interp::kCrossPoints) {  // the usual stencil, unrolled (the same sums)
+    for (std::size_t k = 0; k < interp::kCrossPoints; ++k)
+      for (std::size_t i = 0; i < kRow; ++i) q[i] += ss.w[k] * nodes[k * kRow + i];
+  } else {
+    for (std::size_t k = 0; k < ss.count; ++k)
+      for (std::size_t i = 0; i < kRow; ++i) q[i] += ss.w[k] * nodes[k * kRow + i];
   }
+  for (std::size_t i = 0; i < kRow; ++i)
+    if (TableSlice::in_log(kStencilQuantities[i])) q[i] = std::exp(q[i]);
   BridgeProperties p;
   p.r = c.r;
   p.theta_deg = c.theta_deg;
@@ -340,28 +360,60 @@ BridgeProperties PairCurve::properties(double gap_star) const {
   double t;
   locate(gap_star, seg, t);
   const Stencil ss = s_stencil(seg, t, slice->n_gap(), slice->request().method);
-  double nodes[kNumStencilQuantities * interp::kCrossPoints];
-  for (std::size_t i = 0; i < kNumStencilQuantities; ++i)
-    for (std::size_t k = 0; k < ss.count; ++k)
-      nodes[i * interp::kCrossPoints + k] = collapsed_node(*this, kStencilQuantities[i], ss.first + k);
-  return assemble(*this, seg, t, ss, nodes, interp::kCrossPoints);
+  constexpr std::size_t kRow = PreparedPairCurve::kRow;
+  double nodes[interp::kCrossPoints * kRow];
+  for (std::size_t k = 0; k < ss.count; ++k)
+    for (std::size_t i = 0; i < kRow; ++i)
+      nodes[k * kRow + i] = collapsed_node(*this, kStencilQuantities[i], ss.first + k);
+  const RecordFrame frame{r, theta_deg, ustar, n_seg, rupture_gap, min_gap, segments.data()};
+  return assemble(frame, seg, t, ss, nodes);
 }
 
-PreparedPairCurve::PreparedPairCurve(std::shared_ptr<const PairCurve> curve) : curve_(std::move(curve)) {
-  const std::size_t ng = curve_->slice->n_gap();
-  nodes_.resize(kNumStencilQuantities * ng);
-  for (std::size_t i = 0; i < kNumStencilQuantities; ++i)
-    for (std::size_t j = 0; j < ng; ++j) nodes_[i * ng + j] = collapsed_node(*curve_, kStencilQuantities[i], j);
-}
-
-BridgeProperties PreparedPairCurve::properties(double gap_star) const {
+PreparedPairCurve::PreparedPairCurve(std::shared_ptr<const PairCurve> curve, std::pmr::memory_resource* memory)
+    : curve_(std::move(curve)), memory_(memory) {
   const PairCurve& c = *curve_;
-  int seg;
-  double t;
-  c.locate(gap_star, seg, t);
-  const std::size_t ng = c.slice->n_gap();
-  const Stencil ss = s_stencil(seg, t, ng, c.slice->request().method);
-  return assemble(c, seg, t, ss, nodes_.data() + ss.first, ng);
+  const std::size_t ng = c.slice->n_gap(), segment_bytes = c.segments.size() * sizeof(PairCurve::Segment);
+  static_assert(sizeof(PairCurve::Segment) == 64);
+  block_bytes_ = segment_bytes + ng * kRow * sizeof(double);
+  block_ = memory_->allocate(block_bytes_, 64);
+  auto* segments = static_cast<PairCurve::Segment*>(block_);
+  std::uninitialized_copy(c.segments.begin(), c.segments.end(), segments);
+  double* nodes = reinterpret_cast<double*>(static_cast<char*>(block_) + segment_bytes);
+  for (std::size_t j = 0; j < ng; ++j)
+    for (std::size_t i = 0; i < kRow; ++i) nodes[j * kRow + i] = collapsed_node(c, kStencilQuantities[i], j);
+  segments_ = segments;
+  nodes_ = nodes;
+  rupture_gap_ = c.rupture_gap;
+  inv_range_ = c.inv_range;
+  x_max_ = c.x_max;
+  n_seg_ = c.n_seg;
+  last_seg_ = c.last_seg;
+  n_gap_ = int(ng);
+  method_ = c.slice->request().method;
+  const std::size_t rows = method_ == Method::kLinear ? 2 : interp::interval_nodes(0, ng, method_).second;
+  stencil_bytes_ = int(rows * kRow * sizeof(double));
+  min_gap_ = c.min_gap;
+  r_ = c.r;
+  theta_deg_ = c.theta_deg;
+  ustar_ = c.ustar;
+}
+
+PreparedPairCurve::PreparedPairCurve(PreparedPairCurve&& o) noexcept
+    : segments_(o.segments_), nodes_(o.nodes_), rupture_gap_(o.rupture_gap_), inv_range_(o.inv_range_),
+      x_max_(o.x_max_), n_seg_(o.n_seg_), last_seg_(o.last_seg_), n_gap_(o.n_gap_), stencil_bytes_(o.stencil_bytes_),
+      method_(o.method_), min_gap_(o.min_gap_), r_(o.r_), theta_deg_(o.theta_deg_), ustar_(o.ustar_),
+      curve_(std::move(o.curve_)), memory_(o.memory_), block_(o.block_), block_bytes_(o.block_bytes_) {
+  o.block_ = nullptr;
+}
+
+PreparedPairCurve::~PreparedPairCurve() {
+  if (block_) memory_->deallocate(block_, block_bytes_, 64);
+}
+
+BridgeProperties PreparedPairCurve::properties(const Location& at) const {
+  const Stencil ss = s_stencil(at.seg, at.t, std::size_t(n_gap_), method_);
+  const RecordFrame frame{r_, theta_deg_, ustar_, n_seg_, rupture_gap_, min_gap_, segments_};
+  return assemble(frame, at.seg, at.t, ss, nodes_ + ss.first * kRow);
 }
 
 SceneLookup::SceneLookup(std::string table_path, const Scene& scene) : path_(std::move(table_path)), scene_(scene) {

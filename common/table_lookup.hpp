@@ -36,6 +36,7 @@
 #include <cstddef>
 #include <map>
 #include <memory>
+#include <memory_resource>
 #include <mutex>
 #include <string>
 #include <utility>
@@ -126,18 +127,78 @@ struct PairCurve {
 };
 
 // A pair curve prepared for many full-record lookups (munsat.Table.query): every quantity of
-// properties() other than F*, V* collapsed along u* and r at each s node once (12 x n_gap
-// values, ~2.4 KB at the default n_gap), so a lookup is one s-stencil per quantity instead of
-// one s x u* x r stencil. properties() is bitwise PairCurve::properties().
-class PreparedPairCurve {
+// properties() other than F*, V* collapsed along u* and r at each s node once (12 values per s
+// node, side by side), so a record is one s-stencil over 6 consecutive node rows (9-10 cache
+// lines) instead of one s x u* x r stencil. properties() is bitwise PairCurve::properties() (the
+// same locate, s-stencil and assembly code on the same values).
+// The F*, V* segments (a copy) and the node rows sit in one 64-byte aligned block (~4 KB at the
+// default n_gap) from the given memory resource, so that a caller holding many curves can keep
+// them in few pages; the object's first 64 bytes hold what locating a gap needs, so a batched
+// caller can prefetch it (prefetch()), locate, prefetch the record's lines (prefetch(Location))
+// and evaluate later.
+class alignas(64) PreparedPairCurve {
  public:
-  explicit PreparedPairCurve(std::shared_ptr<const PairCurve> curve);
+  explicit PreparedPairCurve(std::shared_ptr<const PairCurve> curve,
+                             std::pmr::memory_resource* memory = std::pmr::get_default_resource());
+  ~PreparedPairCurve();
+  PreparedPairCurve(PreparedPairCurve&& o) noexcept;  // takes o's block
+  PreparedPairCurve(const PreparedPairCurve&) = delete;
+  PreparedPairCurve& operator=(const PreparedPairCurve&) = delete;
+  PreparedPairCurve& operator=(PreparedPairCurve&&) = delete;
+
   const PairCurve& curve() const { return *curve_; }
-  BridgeProperties properties(double gap_star) const;
+  bool ruptured(double gap_star) const { return gap_star >= rupture_gap_; }
+  BridgeProperties properties(double gap_star) const { return properties(locate(gap_star)); }
+  // F* and V* at a gap (bitwise PairCurve::force_volume_star and properties()' force, volume).
+  void force_volume_star(double gap_star, double& f, double& v) const {
+    const Location at = locate(gap_star);
+    const PairCurve::Segment& sg = segments_[at.seg];
+    f = sg.force(at.t);
+    v = sg.volume(at.t);
+  }
+
+  // The steps of properties(), for batched lookups.
+  struct Location {
+    int seg;   // s segment
+    double t;  // local coordinate in it
+  };
+  Location locate(double gap_star) const {
+    Location at;
+    PairCurve::locate_segment(gap_star, rupture_gap_, inv_range_, x_max_, n_seg_, last_seg_, at.seg, at.t);
+    return at;
+  }
+  BridgeProperties properties(const Location& at) const;
+  void prefetch() const { __builtin_prefetch(this); }
+  // The lines a record at `at` reads: its F*, V* segment (one line) and the s-stencil's node rows.
+  void prefetch(const Location& at) const {
+    __builtin_prefetch(segments_ + at.seg);
+    const char* a = reinterpret_cast<const char*>(nodes_ + stencil_first(at.seg) * kRow);
+    const char* b = a + stencil_bytes_ - 1;
+    for (; a <= b; a += 64) __builtin_prefetch(a);
+    __builtin_prefetch(b);
+  }
+  static constexpr std::size_t kRow = 12;  // values per s node (the quantities of properties() but F*, V*)
 
  private:
+  std::size_t stencil_first(int seg) const {
+    return method_ == interp::Method::kLinear
+               ? std::size_t(seg)
+               : interp::interval_nodes(std::size_t(seg), std::size_t(n_gap_), method_).first;
+  }
+  // locate(), ruptured(), prefetch(): the first cache line
+  const PairCurve::Segment* segments_;  // [s segment], in block_
+  const double* nodes_;                 // [s node][kRow], in block_
+  double rupture_gap_, inv_range_, x_max_, n_seg_;
+  int last_seg_;
+  int n_gap_;
+  int stencil_bytes_;  // of the s-stencil's rows (2 linear, min(6, n_gap) cubic)
+  interp::Method method_;
+  // properties()
+  double min_gap_, r_, theta_deg_, ustar_;
   std::shared_ptr<const PairCurve> curve_;
-  std::vector<double> nodes_;  // [quantity of properties()][s node]
+  std::pmr::memory_resource* memory_;
+  void* block_;
+  std::size_t block_bytes_;
 };
 
 class TableSlice : public std::enable_shared_from_this<TableSlice> {

@@ -67,6 +67,7 @@ class PropertyColumns {
   std::vector<Column> columns_;
   std::vector<double*> field_data_;  // per field of for_each_field, in its order: its column's data or null
   int force_ = -1, volume_ = -1;     // column index, -1 when not selected
+  bool all_ = false;                 // every field selected
 };
 
 // The error of the lowest element index seen in a parallel loop, rethrown after it.

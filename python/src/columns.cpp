@@ -51,6 +51,7 @@ PropertyColumns::PropertyColumns(std::size_t n, const std::vector<std::string>& 
     if (columns_.back().key == "force") force_ = int(columns_.size()) - 1;
     if (columns_.back().key == "volume") volume_ = int(columns_.size()) - 1;
   });
+  all_ = columns_.size() == field_data_.size();
   for (const auto& k : keys) {
     bool found = false;
     for (const auto& c : known) found = found || c == k;
@@ -63,6 +64,18 @@ PropertyColumns::PropertyColumns(std::size_t n, const std::vector<std::string>& 
 }
 
 void PropertyColumns::store(std::size_t i, const BridgeProperties& b) {
+  if (all_) {  // every field: no test per field
+    for_each_field(b, [field = field_data_.data(), i](const char*, const auto& value) mutable {
+      double* data = *field++;
+      if constexpr (is_tensor<decltype(value)>) {
+        data[2 * i] = value.axial;
+        data[2 * i + 1] = value.transverse;
+      } else {
+        data[i] = value;
+      }
+    });
+    return;
+  }
   // captured by value: the pointers stay in registers across the stores
   for_each_field(b, [field = field_data_.data(), i](const char*, const auto& value) mutable {
     double* data = *field++;

@@ -9,15 +9,20 @@
 // under the table's mutex; the lookups run in parallel without the GIL.
 #include <fmt/format.h>
 
+#include <sys/mman.h>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <memory>
+#include <memory_resource>
 #include <mutex>
+#include <new>
 #include <optional>
 #include <tuple>
-#include <unordered_map>
 #include <vector>
 
 #include "common/input_error.hpp"
@@ -67,51 +72,72 @@ class Table {
         // cache takes the mutex)
         double last_r = 0, last_theta = 0, last_ustar = 0;
         const Entry* entry = nullptr;
-        std::unordered_map<Key, const Entry*, KeyHash> seen;
+        SeenEntries seen;
+        // Blocks of kBlock elements in three passes, so that the cache misses of one element
+        // overlap those of the others: find each element's curve (prefetch its first line);
+        // test rupture and locate the gap (prefetch the record's lines); evaluate and store.
+        const PreparedPairCurve* cur[kBlock];
+        PreparedPairCurve::Location at[kBlock];
 #pragma omp for schedule(static)
-        for (std::size_t i = 0; i < n; ++i) {
-          const double ri = r[i], ti = theta[i], ui = ustar[i], g = gap[i];
-          if (!std::isfinite(g)) {  // checked first, as the command line does
-            fail(i, std::make_exception_ptr(InputError("gap", fmt::format("{}", g), "a finite number (gap / R2)")));
-            continue;
-          }
-          if (!(std::isfinite(ri) && std::isfinite(ti) && std::isfinite(ui))) {
-            try {  // throws the command line's InputError (from the header alone, no read)
-              tablegen::query_curve(file_, ri, ti, ui, method);
-              throw std::logic_error("a non-finite table coordinate was accepted");
-            } catch (...) {
-              fail(i, std::current_exception());
+        for (std::size_t b0 = 0; b0 < n; b0 += kBlock) {
+          const std::size_t m = std::min(kBlock, n - b0);
+          for (std::size_t k = 0; k < m; ++k) {
+            const std::size_t i = b0 + k;
+            cur[k] = nullptr;
+            const double ri = r[i], ti = theta[i], ui = ustar[i], g = gap[i];
+            if (!std::isfinite(g)) {  // checked first, as the command line does
+              fail(i, std::make_exception_ptr(InputError("gap", fmt::format("{}", g), "a finite number (gap / R2)")));
+              continue;
             }
-            entry = nullptr;
-            continue;
+            if (!(std::isfinite(ri) && std::isfinite(ti) && std::isfinite(ui))) {
+              try {  // throws the command line's InputError (from the header alone, no read)
+                tablegen::query_curve(file_, ri, ti, ui, method);
+                throw std::logic_error("a non-finite table coordinate was accepted");
+              } catch (...) {
+                fail(i, std::current_exception());
+              }
+              entry = nullptr;
+              continue;
+            }
+            if (!entry || ri != last_r || ti != last_theta || ui != last_ustar) {
+              const Key key{ri, ti, ui};
+              entry = seen.find(key);
+              if (!entry) {
+                entry = lookup(ri, ti, ui, method);
+                if (entry->curve) seen.insert(key, entry);
+              }
+              last_r = ri, last_theta = ti, last_ustar = ui;
+            }
+            if (!entry->curve) {
+              fail(i, entry->error);
+              entry = nullptr;
+              continue;
+            }
+            cur[k] = &*entry->curve;
+            cur[k]->prefetch();
           }
-          if (!entry || ri != last_r || ti != last_theta || ui != last_ustar) {
-            const Key key{ri, ti, ui};
-            const auto it = seen.find(key);
-            if (it != seen.end()) {
-              entry = it->second;
+          for (std::size_t k = 0; k < m; ++k) {
+            const PreparedPairCurve* c = cur[k];
+            if (!c) continue;
+            const std::size_t i = b0 + k;
+            const double g = gap[i];
+            rupt[i] = c->ruptured(g);
+            if (rupt[i]) {
+              out.store_nan(i);
+              cur[k] = nullptr;
+            } else if (fast) {
+              double f, v;
+              c->force_volume_star(g, f, v);
+              out.store_force_volume(i, f, v);
+              cur[k] = nullptr;
             } else {
-              entry = lookup(ri, ti, ui, method);
-              if (entry->curve) seen.emplace(key, entry);
+              at[k] = c->locate(g);
+              c->prefetch(at[k]);
             }
-            last_r = ri, last_theta = ti, last_ustar = ui;
           }
-          if (!entry->curve) {
-            fail(i, entry->error);
-            entry = nullptr;
-            continue;
-          }
-          const PairCurve& c = entry->curve->curve();
-          rupt[i] = c.ruptured(g);
-          if (rupt[i]) {
-            out.store_nan(i);
-          } else if (fast) {
-            double f, v;
-            c.force_volume_star(g, f, v);
-            out.store_force_volume(i, f, v);
-          } else {
-            out.store(i, entry->curve->properties(g));
-          }
+          if (fast) continue;
+          for (std::size_t k = 0; k < m; ++k)
+            if (cur[k]) out.store(b0 + k, cur[k]->properties(at[k]));
         }
       }
     }
@@ -137,12 +163,56 @@ class Table {
       std::memcpy(&u, &x, sizeof u);
       return u;
     }
-    std::size_t operator()(const Key& k) const noexcept {
-      std::uint64_t h = bits(std::get<0>(k)) * 0x9e3779b97f4a7c15ull;
-      h = (h ^ (h >> 29) ^ bits(std::get<1>(k))) * 0xbf58476d1ce4e5b9ull;
-      h = (h ^ (h >> 32) ^ bits(std::get<2>(k))) * 0x94d049bb133111ebull;
+    static std::size_t mix(std::uint64_t a, std::uint64_t b, std::uint64_t c) {
+      std::uint64_t h = a * 0x9e3779b97f4a7c15ull;
+      h = (h ^ (h >> 29) ^ b) * 0xbf58476d1ce4e5b9ull;
+      h = (h ^ (h >> 32) ^ c) * 0x94d049bb133111ebull;
       return static_cast<std::size_t>(h ^ (h >> 31));
     }
+  };
+  // Elements per block of the query loop (its prefetched lines stay within L1).
+  static constexpr std::size_t kBlock = 32;
+  // A thread's entries by key: open addressing (linear probing) over the keys' bits, one slot
+  // (32 bytes) per probe.
+  class SeenEntries {
+   public:
+    SeenEntries() : slots_(64) {}
+    const Entry* find(const Key& k) const {
+      const Slot want = slot(k, nullptr);
+      for (std::size_t h = hash(want) & mask();; h = (h + 1) & mask()) {
+        const Slot& s = slots_[h];
+        if (!s.entry) return nullptr;
+        if (s.a == want.a && s.b == want.b && s.c == want.c) return s.entry;
+      }
+    }
+    void insert(const Key& k, const Entry* e) {
+      if (2 * (size_ + 1) > slots_.size()) {
+        std::vector<Slot> old(2 * slots_.size());
+        old.swap(slots_);
+        for (const Slot& s : old)
+          if (s.entry) place(s);
+      }
+      place(slot(k, e));
+      ++size_;
+    }
+
+   private:
+    struct Slot {
+      std::uint64_t a = 0, b = 0, c = 0;
+      const Entry* entry = nullptr;
+    };
+    static Slot slot(const Key& k, const Entry* e) {
+      return {KeyHash::bits(std::get<0>(k)), KeyHash::bits(std::get<1>(k)), KeyHash::bits(std::get<2>(k)), e};
+    }
+    static std::size_t hash(const Slot& s) { return KeyHash::mix(s.a, s.b, s.c); }
+    std::size_t mask() const { return slots_.size() - 1; }
+    void place(const Slot& s) {
+      std::size_t h = hash(s) & mask();
+      while (slots_[h].entry) h = (h + 1) & mask();
+      slots_[h] = s;
+    }
+    std::vector<Slot> slots_;
+    std::size_t size_ = 0;
   };
   // The entry of one point: its curve (built once, under the mutex: HDF5 reads are not
   // thread-safe) or the error that building it gave; entries stay in the cache (stable
@@ -153,17 +223,36 @@ class Table {
     const auto key = std::make_tuple(r, theta, ustar, int(method));
     auto it = cache_.find(key);
     if (it != cache_.end()) return &it->second;
-    Entry e;
+    Entry& e = cache_[key];
     try {
-      e.curve.emplace(tablegen::query_curve(file_, r, theta, ustar, method));
+      e.curve.emplace(tablegen::query_curve(file_, r, theta, ustar, method), &curves_);
     } catch (...) {
       e.error = std::current_exception();
     }
-    return &cache_.emplace(key, std::move(e)).first->second;
+    return &e;
   }
+  // Memory in 2 MB pages for the cache (the prepared curves and the map's nodes): with many pair
+  // classes, a lookup's lines then sit in a few huge pages instead of thousands of small ones
+  // among the heap's other allocations (each class also builds a ~150 KB slice).
+  class HugePageChunks : public std::pmr::memory_resource {
+    static constexpr std::size_t kPage = std::size_t(2) << 20;
+    void* do_allocate(std::size_t bytes, std::size_t align) override {
+      bytes = (bytes + kPage - 1) / kPage * kPage;
+      void* p = std::aligned_alloc(std::max(align, kPage), bytes);
+      if (!p) throw std::bad_alloc();
+#ifdef MADV_HUGEPAGE
+      madvise(p, bytes, MADV_HUGEPAGE);  // advice only: without it, small pages
+#endif
+      return p;
+    }
+    void do_deallocate(void* p, std::size_t, std::size_t) override { std::free(p); }
+    bool do_is_equal(const std::pmr::memory_resource& o) const noexcept override { return this == &o; }
+  };
   TableFile file_;
-  std::mutex mutex_;
-  std::map<std::tuple<double, double, double, int>, Entry> cache_;
+  std::mutex mutex_;  // guards file_, curves_ and cache_
+  HugePageChunks pages_;
+  std::pmr::monotonic_buffer_resource curves_{std::size_t(2) << 20, &pages_};
+  std::pmr::map<std::tuple<double, double, double, int>, Entry> cache_{&curves_};
 };
 
 py::dict generate(const std::string& spec, const std::string& out, bool progress, int threads) {

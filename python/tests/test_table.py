@@ -57,6 +57,28 @@ def test_vectorised_query_equals_element_wise(small_table):
     np.testing.assert_array_equal(grid["force"][1], t.query(1.0, 20.0, 80.0, np.linspace(0.0, 0.05, 11))["force"])
 
 
+def test_many_pair_classes_in_random_order_equal_element_wise(small_table):
+    # the vectorised loop works in blocks of elements (curves found, gaps located, records
+    # evaluated in turn): many classes in random order, points outside the table (NaN with
+    # errors="nan") and ruptured gaps between them, blocks split across threads
+    t = munsat.Table(small_table)
+    rng = np.random.default_rng(11)
+    n = 777
+    r_cls = np.append(rng.uniform(1.0, 2.25, 59), 3.0)  # the last class is outside the table
+    u_cls = np.append(rng.uniform(2.0, 400.0, 59), 10.0)
+    cls = rng.integers(0, 60, n)
+    theta = rng.choice([0.0, 17.0, 45.0], n)
+    gap = rng.uniform(-0.01, 0.4, n)
+    gap[5::50] = np.nan
+    for threads in (1, 2):
+        out = t.query(r_cls[cls], theta, u_cls[cls], gap, errors="nan", threads=threads)
+        assert out["ruptured"].any() and np.isnan(out["force"][cls == 59]).all()
+        for i in range(0, n, 5):
+            one = t.query(float(r_cls[cls[i]]), float(theta[i]), float(u_cls[cls[i]]), float(gap[i]), errors="nan")
+            for k, v in one.items():
+                np.testing.assert_array_equal(out[k][i], np.asarray(v), err_msg=f"{k} at {i}")
+
+
 def test_metadata_and_node_values_match_the_file(small_table):
     t = munsat.Table(small_table)
     assert t.material == "pytest water" and t.surface_tension_N_per_m == 0.073 and t.rel_tol == 1e-9

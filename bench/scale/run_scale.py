@@ -6,11 +6,11 @@ Scene: the DEM benchmark shear (bench/dem/shear.toml, dry; bench/wet/shear_wet.t
 contact at u* = 20 at the mean radius) on dense packings: the 1,000- and 10,000-sphere packings of
 bench/dem/prepare.toml (particles.count = 1000 / 10000), and the 10,000 one tiled k x k x k
 (bench/scale/tile_packing.py: 80,000, 270,000, 640,000 and 1,250,000 spheres). Every run's timing is
-munsat-run's "steady wall" (the strain_path stage after 20 warm-up steps); ns per contact-step =
-wall / (steps x touching pairs); memory = peak resident set (/usr/bin/time %M) / spheres. The thread
-count is fixed (MUNSAT_THREADS_FIXED=1: no switch to one thread on a busy machine). The runs go in
-rounds: each round runs every size, state and thread count once, in turn; the best of the rounds
-is kept. Paths may be relative to the directory the script is started from.
+munsat-run's "steady wall" (the strain_path stage's --steps steps after 20 warm-up steps, the same
+count at every size); ns per contact-step = wall / (steps x touching pairs at the end); memory =
+peak resident set (/usr/bin/time %M) / spheres. The thread count is fixed (MUNSAT_THREADS_FIXED=1:
+no switch to one thread on a busy machine). The runs go in rounds: each round runs every size,
+state and thread count once, in turn; the best of the rounds is kept. Paths may be relative to the directory the script is started from.
 
 Usage: python3 bench/scale/run_scale.py --munsat build/runtime/munsat-run --packing10k P10K --packing1k P1K
          --table out/water_glass.h5 [--tiles 1,2,3,4,5] [--rounds 2] [--work DIR]
@@ -27,11 +27,6 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 GAMMA = 0.073
-
-
-def steps_for(n):
-    """Steps per run: 1000 up to 10^4 spheres, fewer above (about 2.5e7 contact-steps per run)."""
-    return max(60, min(1000, int(1e7 / n)))
 
 
 def run(cmd, cwd, env):
@@ -83,6 +78,8 @@ def main():
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--states", default="dry,wet")
     ap.add_argument("--rounds", type=int, default=2)
+    ap.add_argument("--steps", type=int, default=200, help="timed steps of every run (the same for every size: the "
+                    "packings relax, so the contact count depends on the step)")
     ap.add_argument("--ustar", type=float, default=20.0)
     ap.add_argument("--work", default="/tmp/munsat_scale")
     ap.add_argument("--results", default=os.path.join(ROOT, "bench", "results"))
@@ -116,7 +113,7 @@ def main():
     for rnd in range(a.rounds):
         for label, path in packings:
             n, r_mean = info[path]
-            steps = steps_for(n)
+            steps = a.steps
             for state in states:
                 for t in threads:
                     if state == "dry":

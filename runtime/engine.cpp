@@ -111,7 +111,8 @@ void Engine::update_dt() { dt = par.dt_fixed > 0.0 ? par.dt_fixed : par.dt_fract
 
 ListBuild Engine::list_build() const {
   ListBuild b;
-  b.gap = interaction_gap();
+  b.gap = full_range_build_ ? interaction_gap() : par.gap;
+  b.bridge_gap = interaction_gap();
   b.skin = list_skin;
   b.r_max = list_r_max;
   b.wet = wet;
@@ -133,6 +134,12 @@ void Engine::build_list() {
   kin_.valid = false;
   need_build = false;
   ++n_rebuilds;
+}
+
+void Engine::build_list_full_range() {
+  full_range_build_ = true;
+  build_list();
+  full_range_build_ = false;
 }
 
 void Engine::index_pairs() {

@@ -91,6 +91,10 @@ class Engine {
   void advance() { compute_forces(); integrate(); }
 
   void build_list();
+  // A build that lists every pair within the capillary range, bridge or not (bridges formed at a
+  // distance: WetCoupling::form_distant); other builds list pairs beyond contact + skin only while
+  // they carry a bridge.
+  void build_list_full_range();
   bool list_invalid() const;
   void index_pairs();  // CSR and force-pass layout from pairs.i / pairs.j (after a build or restore)
   // integrate() refreshes the packed kinematics snapshot of the force pass; code that changes
@@ -117,6 +121,7 @@ class Engine {
   ContactLaws laws_;
   TableCapillary capillary_;
   double capillary_range_ = 0.0;
+  bool full_range_build_ = false;
   ForcePass forces_;
   KinematicsSnapshot kin_;
   ThreadGovernor threads_;

@@ -99,12 +99,12 @@ std::vector<OldPair> history_index(const Pairs& pairs, const std::vector<std::in
   return old;
 }
 
-struct Candidate { std::int32_t i, j; std::int8_t sx, sy, sz; };
+struct Candidate { std::int32_t i, j; std::int8_t sx, sy, sz; bool near; };
 
 // The candidate pairs, per fixed chunk of spheres (concatenated in order: sorted by i).
 std::vector<std::vector<Candidate>> find_candidates(const Particles& p, const Mat3& H, const Bins& bins,
                                                     const std::vector<std::size_t>& start, double gap,
-                                                    double skin) {
+                                                    double far_gap, double skin) {
   const std::size_t n = p.size();
   std::vector<std::vector<Candidate>> chunks(kChunks);
   const auto& nb = bins.nb;
@@ -114,10 +114,11 @@ std::vector<std::vector<Candidate>> find_candidates(const Particles& p, const Ma
     auto& out = chunks[c];
     auto test = [&](std::size_t i, std::size_t j, int sx, int sy, int sz) {
       const Vec3 ds(p.s[0][j] + sx - p.s[0][i], p.s[1][j] + sy - p.s[1][i], p.s[2][j] + sz - p.s[2][i]);
-      const double rc = p.r[i] + p.r[j] + gap + skin;
-      if ((H * ds).squaredNorm() < rc * rc)
+      const double rc = p.r[i] + p.r[j] + gap + skin, rf = p.r[i] + p.r[j] + far_gap + skin;
+      const double d2 = (H * ds).squaredNorm();
+      if (d2 < rf * rf)
         out.push_back({static_cast<std::int32_t>(i), static_cast<std::int32_t>(j), static_cast<std::int8_t>(sx),
-                       static_cast<std::int8_t>(sy), static_cast<std::int8_t>(sz)});
+                       static_cast<std::int8_t>(sy), static_cast<std::int8_t>(sz), d2 < rc * rc});
     };
     for (std::size_t i = b0; i < b1; ++i) {
       if (bins.brute) {  // every j > i at its nearest periodic image
@@ -181,34 +182,42 @@ void build_pairs(Particles& p, Pairs& pairs, const Mat3& H, const ListBuild& b, 
       x -= std::floor(x);
       if (x >= 1.0) x = 0.0;
     }
-  const Bins bins = make_bins(H, 2.0 * b.r_max + b.gap + b.skin, n);
+  const double far_gap = std::max(b.gap, b.bridge_gap);
+  const Bins bins = make_bins(H, 2.0 * b.r_max + far_gap + b.skin, n);
   std::vector<std::size_t> start;
   const std::vector<std::int32_t> inv = sort_by_bin(p, bins, start);
   for (int d = 0; d < 3; ++d) p.sref[d] = p.s[d];
   const std::vector<OldPair> old = history_index(pairs, inv);
-  const auto chunks = find_candidates(p, H, bins, start, b.gap, b.skin);
-  std::size_t total = 0;
-  for (auto& c : chunks) total += c.size();
+  const auto chunks = find_candidates(p, H, bins, start, b.gap, far_gap, b.skin);
+  // the listed candidates (near, or far with a bridge) and the old pair each one continues (-1: none)
+  std::vector<const Candidate*> keep;
+  std::vector<const OldPair*> from;
+  for (auto& ch : chunks)
+    for (auto& cd : ch) {
+      const OldPair* o = nullptr;
+      if (!old.empty()) {
+        const std::uint64_t key = pair_key(cd.i, cd.j);
+        auto it = std::lower_bound(old.begin(), old.end(), key,
+                                   [](const OldPair& x, std::uint64_t kk) { return x.key < kk; });
+        if (it != old.end() && it->key == key) o = &*it;
+      }
+      if (cd.near || (o && pairs.bridge[static_cast<std::size_t>(o->idx)])) {
+        keep.push_back(&cd);
+        from.push_back(o);
+      }
+    }
   Pairs np;
-  np.resize(total);
+  np.resize(keep.size());
   if (b.wet) np.size_wet();
   if (b.rolling) np.size_rolling();
   laws.normal.visit([&](const auto& normal) {
-    std::size_t k = 0;
-    for (auto& ch : chunks)
-      for (auto& cd : ch) {
-        np.i[k] = cd.i; np.j[k] = cd.j;
-        np.shift[0][k] = cd.sx; np.shift[1][k] = cd.sy; np.shift[2][k] = cd.sz;
-        np.kn[k] = normal.pair_coefficient(p.r[cd.i], p.r[cd.j]);
-        if (!old.empty()) {
-          const std::uint64_t key = pair_key(cd.i, cd.j);
-          auto it = std::lower_bound(old.begin(), old.end(), key,
-                                     [](const OldPair& o, std::uint64_t kk) { return o.key < kk; });
-          if (it != old.end() && it->key == key)
-            carry_history(np, k, pairs, static_cast<std::size_t>(it->idx), it->flip, b);
-        }
-        ++k;
-      }
+    for (std::size_t k = 0; k < keep.size(); ++k) {
+      const Candidate& cd = *keep[k];
+      np.i[k] = cd.i; np.j[k] = cd.j;
+      np.shift[0][k] = cd.sx; np.shift[1][k] = cd.sy; np.shift[2][k] = cd.sz;
+      np.kn[k] = normal.pair_coefficient(p.r[cd.i], p.r[cd.j]);
+      if (from[k]) carry_history(np, k, pairs, static_cast<std::size_t>(from[k]->idx), from[k]->flip, b);
+    }
   });
   pairs = std::move(np);
   index_pairs(n, pairs);
@@ -292,7 +301,7 @@ void index_pairs(std::size_t n, Pairs& q) {
 
 bool list_invalid(const Mat3& H, const Mat3& H_build, double max_disp, const ListBuild& b) {
   const Mat3 E = H * H_build.inverse() - Mat3::Identity();
-  const double cut = 2.0 * b.r_max + b.gap + b.skin;
+  const double cut = 2.0 * b.r_max + std::max(b.gap, b.bridge_gap) + b.skin;
   return 2.0 * max_disp + E.norm() * cut > b.skin;
 }
 

@@ -14,7 +14,8 @@
 namespace munsat::runtime {
 
 struct ListBuild {
-  double gap = 0.0;     // interaction range beyond contact (m)
+  double gap = 0.0;     // interaction range beyond contact of every pair (m)
+  double bridge_gap = 0.0;  // range of a pair that carries a capillary bridge (m, >= gap; wet)
   double skin = 0.0;    // (m)
   double r_max = 0.0;   // largest radius (m)
   bool wet = false;     // size (and carry) the capillary state

@@ -190,7 +190,9 @@ def main():
     n = len(rows)
     results = []
     policy = None if a.omp_wait_policy == "unset" else a.omp_wait_policy  # None: unset in the child
-    env1 = {"OMP_PROC_BIND": "false", "OMP_WAIT_POLICY": policy}
+    # MUNSAT_THREADS_FIXED: every munsat-run row runs its thread count throughout (no switch to one
+    # thread when that is faster on a busy machine, runtime/thread_governor.hpp)
+    env1 = {"OMP_PROC_BIND": "false", "OMP_WAIT_POLICY": policy, "MUNSAT_THREADS_FIXED": "1"}
 
     def best(runs):
         return min(runs, key=lambda r: r["wall_s"])

@@ -182,7 +182,7 @@ def main():
         nonlocal dt, munsat_wet_note
         out, _ = dem.run([a.munsat, os.path.join(ROOT, "bench", "dem", "shear.toml"), "--threads", str(t),
                           "--set", f"particles.file={packing}", "--set", f"stage.0.max_steps={a.steps + a.warm}",
-                          "--set", f"stage.0.rate={a.rate}"], a.work, env={"OMP_WAIT_POLICY": policy},
+                          "--set", f"stage.0.rate={a.rate}"], a.work, env={"OMP_WAIT_POLICY": policy, "MUNSAT_THREADS_FIXED": "1"},
                          log=os.path.join(a.work, f"munsat_dry_{t}_{k}.log"))
         dt_k, r = parse_munsat(out)
         dt = dt or dt_k
@@ -193,7 +193,7 @@ def main():
         res = try_run([a.munsat, os.path.join(HERE, "shear_wet.toml"), "--threads", str(t),
                        "--set", f"particles.file={packing}", "--set", f"material.table={a.table}",
                        "--set", f"stage.0.u_c={u_c!r}", "--set", f"stage.1.max_steps={a.steps + a.warm}",
-                       "--set", f"stage.1.rate={a.rate}"], a.work, env={"OMP_WAIT_POLICY": policy},
+                       "--set", f"stage.1.rate={a.rate}"], a.work, env={"OMP_WAIT_POLICY": policy, "MUNSAT_THREADS_FIXED": "1"},
                       log=os.path.join(a.work, f"munsat_wet_{t}_{k}.log"))
         if res is None:
             log = open(os.path.join(a.work, f"munsat_wet_{t}_{k}.log")).read().strip().splitlines()

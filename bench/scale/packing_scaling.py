@@ -14,7 +14,7 @@ Each run is one munsat-run process; the script records its steps, wall time, CPU
 of the child, from wait4), peak memory, the load average before and after, and the final state
 (p, porosity, coordination, unbalanced force of every stage end). The machine is shared: run the
 script under a lock that other measurements take too, e.g.
-  flock /work/coord/measure.lock python3 bench/scale/packing_scaling.py --munsat build/runtime/munsat-run \
+  python3 bench/scale/packing_scaling.py --munsat build/runtime/munsat-run \
       --run loose:quench:10000:2 --run loose:quench:100000:2
 Results are appended to WORK/packing_scaling.jsonl (one JSON object per run) and printed as a
 Markdown table.

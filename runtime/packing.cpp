@@ -159,6 +159,15 @@ void build_neighbours(const std::vector<Vec3>& x, const std::vector<double>& r, 
   }
 }
 
+// Every centre into [0, L)^3 (its periodic image).
+void wrap_into_cell(std::vector<Vec3>& x, double L) {
+  for (auto& p : x)
+    for (int d = 0; d < 3; ++d) {
+      p[d] -= L * std::floor(p[d] / L);
+      if (p[d] >= L) p[d] = 0.0;
+    }
+}
+
 }  // namespace
 
 QuenchResult quench_packing(std::vector<double> r, double L, std::mt19937_64& rng, std::int64_t max_iterations,
@@ -195,11 +204,7 @@ QuenchResult quench_packing(std::vector<double> r, double L, std::mt19937_64& rn
   bool need_build = true;
   for (std::int64_t it = 0;; ++it) {
     if (need_build) {
-      for (auto& p : x)
-        for (int d = 0; d < 3; ++d) {
-          p[d] -= L * std::floor(p[d] / L);
-          if (p[d] >= L) p[d] = 0.0;
-        }
+      wrap_into_cell(x, L);
       build_neighbours(x, re, L, skin, nl);
       xref = x;
       need_build = false;
@@ -246,11 +251,7 @@ QuenchResult quench_packing(std::vector<double> r, double L, std::mt19937_64& rn
     if (2.0 * std::sqrt(far) > skin) need_build = true;
   }
   tick(res.iterations, std::max(res.max_overlap + kQuenchInflation, 0.0) / kQuenchInflation);
-  for (auto& p : x)
-    for (int d = 0; d < 3; ++d) {
-      p[d] -= L * std::floor(p[d] / L);
-      if (p[d] >= L) p[d] = 0.0;
-    }
+  wrap_into_cell(x, L);
   res.x = std::move(x);
   res.r = std::move(r);
   return res;

@@ -5,6 +5,7 @@
 #include <type_traits>
 
 #include "common/input_error.hpp"
+#include "python/src/array_pool.hpp"
 #include "python/src/bindings.hpp"
 
 namespace munsat::python {
@@ -45,7 +46,7 @@ PropertyColumns::PropertyColumns(std::size_t n, const std::vector<std::string>& 
     }
     const int width = is_tensor<decltype(value)> ? 2 : 1;
     const auto rows = static_cast<py::ssize_t>(n);
-    py::array_t<double> a = width == 1 ? py::array_t<double>(rows) : py::array_t<double>({rows, py::ssize_t(2)});
+    py::array_t<double> a = width == 1 ? pooled_array<double>({rows}) : pooled_array<double>({rows, py::ssize_t(2)});
     columns_.push_back({key, width, a, a.mutable_data()});
     field_data_.push_back(columns_.back().data);
     if (columns_.back().key == "force") force_ = int(columns_.size()) - 1;

@@ -27,6 +27,7 @@
 
 #include "common/input_error.hpp"
 #include "common/table_reader.hpp"
+#include "python/src/array_pool.hpp"
 #include "python/src/bindings.hpp"
 #include "tablegen/requests.hpp"
 
@@ -55,7 +56,7 @@ class Table {
     const std::size_t n = element_count({&r, &theta, &ustar, &gap});
     const int threads = thread_count(threads_requested);
     PropertyColumns out(n, keys);
-    py::array_t<bool> ruptured(n);
+    py::array_t<bool> ruptured = pooled_array<bool>({py::ssize_t(n)});
     bool* rupt = ruptured.mutable_data();
     const bool fast = out.force_volume_only();
     FirstError first_error;
@@ -311,6 +312,7 @@ void register_tables(py::module_& m) {
           },
           py::arg("r"), py::arg("theta_deg"), py::arg("ustar"), py::arg("gap"), py::arg("method"),
           py::arg("quantities"), py::arg("nan_on_error"), py::arg("threads"));
+  m.def("_pooled_free_bytes", &pooled_free_bytes, "bytes of output-array blocks kept for reuse (array_pool.hpp)");
   m.def("generate", &generate, py::arg("spec_path"), py::arg("out_path"), py::arg("progress"), py::arg("threads"));
 }
 

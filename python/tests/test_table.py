@@ -111,3 +111,32 @@ def test_outside_the_table_raises_or_gives_nan(small_table):
     out = t.query(1.0, np.array([10.0, 55.0, 20.0]), 10.0, 0.0, errors="nan")
     assert np.isnan(out["force"][1]) and not np.isnan(out["force"][[0, 2]]).any()
     assert not out["ruptured"].any()
+
+
+def test_large_outputs_reuse_memory_and_never_share_it(small_table):
+    # columns of 4 MiB and more live in blocks that a dropped result hands to the next call of the
+    # same size (already mapped): a kept result is never overwritten by a later call, and a
+    # reused block holds the new call's values
+    t = munsat.Table(small_table)
+    n = 600_000  # 4.8 MB per scalar column
+    gap_a = np.linspace(-0.01, 0.3, n)
+    gap_b = gap_a[::-1].copy()
+    a = t.query(1.2, 20.0, 17.0, gap_a, threads=2)
+    kept = {k: v.copy() for k, v in a.items()}
+    b = t.query(1.2, 20.0, 17.0, gap_b, threads=2)
+    for k in a:
+        np.testing.assert_array_equal(a[k], kept[k], err_msg=k)
+        assert not np.shares_memory(a[k], b[k]), k
+        np.testing.assert_array_equal(b[k][::-1], kept[k], err_msg=k)
+    free_before = munsat._core._pooled_free_bytes()
+    del a
+    released = munsat._core._pooled_free_bytes() - free_before
+    assert released >= 21 * n * 8  # 13 scalar and 4 tensor columns of float64
+    c = t.query(1.2, 20.0, 17.0, gap_a, threads=1)
+    assert munsat._core._pooled_free_bytes() == free_before  # the same blocks, taken again
+    for k in c:
+        np.testing.assert_array_equal(c[k], kept[k], err_msg=k)
+    for i in range(0, n, 99_991):  # and element-wise, as everywhere else
+        one = t.query(1.2, 20.0, 17.0, float(gap_a[i]))
+        for k, v in one.items():
+            np.testing.assert_array_equal(c[k][i], np.asarray(v), err_msg=f"{k} at {i}")

@@ -9,6 +9,8 @@ A lookup is one element of the broadcast result: one bridge (r, theta, u*, gap) 
   full record, 1000 pair classes : the same with r and u* drawn from 1000 classes
   force+volume, one pair class   : quantities=("force", "volume") (the DEM hot loop's path)
   force+volume, 1000 pair classes
+  full record, 1000 pair classes, fresh memory: each call a new size, so that its output columns
+                                 are fresh pages (not blocks a dropped result left for reuse)
 Gaps: uniform in [-0.05, 0.95] d_rupt of the element's class (5 % overlaps, evaluated at contact;
 none ruptured), so every full record is interpolated. Times: the whole Python call (broadcasting,
 output arrays); each case is called once before the rounds (its curves built and cached).
@@ -54,6 +56,21 @@ def inputs(n):
 g1, r_many, u_many, g_many = inputs(a.n)
 fg1, fr_many, fu_many, fg_many = inputs(a.n_full)
 fv = ("force", "volume")
+# A call's output columns of 4 MiB or more reuse the blocks of a dropped result of the same size
+# (python/src/array_pool.hpp); the "fresh memory" case gives every call a size of its own (2 MB
+# more per column each time), so that its columns are new pages the kernel maps and zeroes.
+fresh_step = 262_144  # elements: 2 MB of float64
+fresh_calls = iter(range(1, 10 * a.rounds + 10))
+fx_r, fx_u, fx_g = (np.resize(v, a.n_full + fresh_step * (10 * a.rounds + 10)) for v in (fr_many, fu_many, fg_many))
+
+
+def fresh_call(th):
+    m = a.n_full + fresh_step * next(fresh_calls)
+    t0 = time.perf_counter()
+    t.query(fx_r[:m], theta, fx_u[:m], fx_g[:m], threads=th)
+    return m, time.perf_counter() - t0
+
+
 cases = {
     "full record, one pair class": (a.n_full, lambda th: t.query(1.1, theta, 20.0, fg1, threads=th)),
     "full record, 1000 pair classes": (a.n_full, lambda th: t.query(fr_many, theta, fu_many, fg_many, threads=th)),
@@ -66,12 +83,18 @@ for _, f in cases.values():  # warm-up: builds and caches the curves
 rates = {(c, th): [] for c in cases for th in threads}
 load_before = os.getloadavg()
 t_start = datetime.datetime.now(datetime.timezone.utc)
+fresh = "full record, 1000 pair classes, fresh memory"
+rates.update({(fresh, th): [] for th in threads})
 for k in range(a.rounds):
     for c, (n, f) in cases.items():
         for th in (threads if k % 2 == 0 else threads[::-1]):
             t0 = time.perf_counter()
             f(th)
             rates[(c, th)].append(n / (time.perf_counter() - t0))
+    for th in (threads if k % 2 == 0 else threads[::-1]):
+        m, dt = fresh_call(th)
+        rates[(fresh, th)].append(m / dt)
+cases[fresh] = (f"{a.n_full + fresh_step:,} and more", None)
 load_after = os.getloadavg()
 
 commit = subprocess.run(["git", "-C", str(root), "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
@@ -96,7 +119,7 @@ for c, (n, _) in cases.items():
     for th in threads:
         r = rates[(c, th)]
         each = ", ".join(f"{x:.3g}" for x in r)
-        lines.append(f"| {c} | {th} | {n:,} | {each} | {statistics.median(r):.3e} | {max(r):.3e} |")
+        lines.append(f"| {c} | {th} | {n if isinstance(n, str) else f'{n:,}'} | {each} | {statistics.median(r):.3e} | {max(r):.3e} |")
 text = "\n".join(lines) + "\n"
 print(text)
 if a.out:

@@ -4,9 +4,10 @@
 #include <sys/mman.h>
 
 #include <cstdlib>
-#include <map>
+#include <list>
 #include <mutex>
 #include <new>
+#include <vector>
 
 namespace munsat::python {
 
@@ -19,19 +20,21 @@ struct Block {
   std::size_t bytes;  // a multiple of kPage
 };
 
+// Free blocks, newest first; when the list would exceed kMaxCachedBytes the oldest go back to
+// the system. A few hundred entries at most (blocks of 4 MiB and more): a linear search.
 class BlockPool {
  public:
   Block acquire(std::size_t bytes) {
     bytes = (bytes + kPage - 1) / kPage * kPage;
     {
       std::lock_guard<std::mutex> lk(mutex_);
-      auto it = free_.find(bytes);
-      if (it != free_.end()) {
-        Block b{it->second, bytes};
-        free_.erase(it);
-        free_bytes_ -= bytes;
-        return b;
-      }
+      for (auto it = free_.begin(); it != free_.end(); ++it)
+        if (it->bytes == bytes) {
+          const Block b = *it;
+          free_.erase(it);
+          free_bytes_ -= bytes;
+          return b;
+        }
     }
     void* p = std::aligned_alloc(kPage, bytes);
     if (!p) throw std::bad_alloc();
@@ -41,22 +44,22 @@ class BlockPool {
     return {p, bytes};
   }
   void release(const Block& b) {
+    if (b.bytes > kMaxCachedBytes) {
+      std::free(b.data);
+      return;
+    }
+    std::vector<void*> evicted;
     {
       std::lock_guard<std::mutex> lk(mutex_);
-      // the newest block stays; older ones of other sizes go first when the list is full
-      while (free_bytes_ + b.bytes > kMaxCachedBytes && !free_.empty()) {
-        auto it = free_.begin();
-        std::free(it->second);
-        free_bytes_ -= it->first;
-        free_.erase(it);
-      }
-      if (b.bytes <= kMaxCachedBytes) {
-        free_.emplace(b.bytes, b.data);
-        free_bytes_ += b.bytes;
-        return;
+      free_.push_front(b);
+      free_bytes_ += b.bytes;
+      while (free_bytes_ > kMaxCachedBytes) {
+        evicted.push_back(free_.back().data);
+        free_bytes_ -= free_.back().bytes;
+        free_.pop_back();
       }
     }
-    std::free(b.data);
+    for (void* p : evicted) std::free(p);
   }
   std::size_t free_bytes() {
     std::lock_guard<std::mutex> lk(mutex_);
@@ -65,7 +68,7 @@ class BlockPool {
 
  private:
   std::mutex mutex_;
-  std::multimap<std::size_t, void*> free_;  // by size
+  std::list<Block> free_;
   std::size_t free_bytes_ = 0;
 };
 

@@ -86,7 +86,7 @@ def execute(run, args, count):
         cmd = [args.munsat_run, run["scene"], "--threads", "1",
                "--set", f'output.dir="{d}"', "--set", f'material.table="{os.path.abspath(args.table)}"',
                "--set", f"particles.count={count}", "--set", "output.progress_interval=30.0"]
-        for s in run["sets"]:
+        for s in run["sets"] + args.set:
             cmd += ["--set", s]
         how = "ran"
     t0 = time.time()
@@ -117,6 +117,9 @@ def main():
     ap.add_argument("--build", default=os.environ.get("MUNSAT_BUILD_DIR", os.path.join(ROOT, "build")))
     ap.add_argument("--table", default=os.path.join(ROOT, "out", "water_glass.h5"))
     ap.add_argument("--no-plots", action="store_true", help="table1.md and summary.json only")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a scene setting for every run, after the run's own (munsat-run --set; repeatable), "
+                         "e.g. material.young=35e6 or stage.0.seed=2")
     args = ap.parse_args()
     kind = "quick" if args.quick else "smoke" if args.smoke else "full"
     args.out = os.path.abspath(args.out or os.path.join(ROOT, "out", "paper" if kind == "full" else f"paper_{kind}"))
@@ -148,7 +151,8 @@ def main():
                   + (f"   ETA {eta:5.0f} s" if left else ""), flush=True)
     wall = time.time() - t0
     with open(os.path.join(args.out, "set.json"), "w") as f:
-        json.dump(dict(kind=kind, runs=len(runs), particles=count, jobs=args.jobs, wall_s=wall, run_wall_sum_s=cpu,
+        json.dump(dict(kind=kind, runs=len(runs), particles=count, jobs=args.jobs, sets=args.set, wall_s=wall,
+                       run_wall_sum_s=cpu,
                        started=time.strftime("%Y-%m-%d %H:%M:%S", time.gmtime(t0)) + " UTC"), f, indent=1)
     print(f"paper: all {len(runs)} runs done, wall {wall:.0f} s (sum over runs {cpu:.0f} s)", flush=True)
     cmd = [sys.executable, os.path.join(ROOT, "scripts", "plot_paper.py"), args.out, args.results]

@@ -1,0 +1,172 @@
+#!/usr/bin/env python3
+"""The paper set's results against the contact stiffness: sets of scripts/paper.py that differ
+only in material.young, side by side.
+
+    /usr/bin/python3 bench/paper/stiffness_paths.py --out bench/results/paper_stiffness_paths \
+        3.5e6=out/paper_E3.5e6_s1,out/paper_E3.5e6_s2 35e6=out/paper_E35e6_s1,out/paper_E35e6_s2
+
+Each argument is E (Pa) = the run directories (comma-separated, one per seed) of
+`scripts/paper.py --quick --set material.young=E [--set stage.0.seed=N]`.
+Writes OUT.md (tables) and OUT.png (chart). The stiffness level is kappa = k_n / (p d) with
+k_n = 2 E R1 R2 / (R1 + R2) = E R for two spheres of the mean radius R and d = 2 R: kappa = E / (2 p),
+given at the sample's initial p and at the largest p_cont of its paths. Quantities:
+  - porosity and coordination (2 contacts / spheres) of the four samples at the end of their preparation;
+  - q_cap / p_cap (Eq. 4) and Bishop / Eq. 4 p_cap along R = 1 and R = 5 at ||eps|| = 2, 5, 10 %;
+  - dry/wet differences (wet - dry) / p0 of q_cont and p_cont along the contractant R = 0 and R = 5
+    paths, p0 the dry sample's initial p;
+  - the largest p_cont of each path, and kappa there.
+Each quantity's change between successive stiffness levels is listed beside it.
+"""
+import argparse
+import datetime
+import os
+import statistics
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
+from timeseries import read_series  # noqa: E402
+
+PREP_STAGE = {"dry": 2, "wet": 3}
+PATH_STAGE = 4
+P0 = {"dense": 20.6e3, "loose": 17.3e3}
+STRAINS = (0.02, 0.05, 0.10)
+
+
+def at_strain(cols, x, key):
+    """The value of key where eps_norm first reaches x on the path stage (linear interpolation)."""
+    xs = [e for e, s in zip(cols["eps_norm"], cols["stage"]) if int(s) == PATH_STAGE]
+    ys = [v for v, s in zip(cols[key], cols["stage"]) if int(s) == PATH_STAGE]
+    for k in range(1, len(xs)):
+        if xs[k] >= x:
+            t = (x - xs[k - 1]) / (xs[k] - xs[k - 1]) if xs[k] > xs[k - 1] else 1.0
+            return ys[k - 1] + t * (ys[k] - ys[k - 1])
+    return float("nan")
+
+
+def last_of_stage(cols, stage, key):
+    v = [x for x, s in zip(cols[key], cols["stage"]) if int(s) == stage]
+    return v[-1] if v else float("nan")
+
+
+def quantities(run_dir, E):
+    series = {}
+    for name in sorted(os.listdir(run_dir)):
+        f = os.path.join(run_dir, name, "timeseries.csv")
+        if os.path.exists(os.path.join(run_dir, name, "done.json")):
+            series[name] = read_series(f)
+    q = {}
+    for packing in ("dense", "loose"):
+        for state in ("dry", "wet"):
+            c = series[f"{packing}_{state}_R1"]
+            st = PREP_STAGE[state]
+            q[f"{packing} {state}: porosity"] = last_of_stage(c, st, "porosity")
+            q[f"{packing} {state}: coordination"] = last_of_stage(c, st, "coordination")
+            q[f"{packing} {state}: kappa at p0"] = E / (2.0 * last_of_stage(c, st, "p_cont_Pa"))
+        for R in ("1", "5"):
+            c = series[f"{packing}_wet_R{R}"]
+            for x in STRAINS:
+                q[f"{packing} R{R}: q_cap/p_cap at {x:.0%}"] = at_strain(c, x, "q_cap_eq4_Pa") / at_strain(c, x, "p_cap_eq4_Pa")
+                q[f"{packing} R{R}: Bishop/Eq.4 p_cap at {x:.0%}"] = at_strain(c, x, "p_bishop_Pa") / at_strain(c, x, "p_cap_eq4_Pa")
+    for packing in ("dense",):
+        for R in ("0", "5"):
+            dry, wet = series[f"{packing}_dry_R{R}"], series[f"{packing}_wet_R{R}"]
+            for x in STRAINS:
+                for k in ("q_cont_Pa", "p_cont_Pa"):
+                    q[f"{packing} R{R}: d{k[0]}_cont/p0 at {x:.0%}"] = (at_strain(wet, x, k) - at_strain(dry, x, k)) / P0[packing]
+    for name, c in series.items():
+        if name.endswith("triaxial"):
+            continue
+        pmax = max(v for v, s in zip(c["p_cont_Pa"], c["stage"]) if int(s) == PATH_STAGE)
+        q[f"{name}: largest p_cont (kPa)"] = pmax / 1e3
+        q[f"{name}: kappa at largest p_cont"] = E / (2.0 * pmax)
+    return q
+
+
+def fmt_stat(vals):
+    vals = [v for v in vals if v == v]
+    if not vals:
+        return "n/a"
+    if len(vals) == 1:
+        return f"{vals[0]:.4g}"
+    return f"{statistics.mean(vals):.4g} +- {statistics.stdev(vals):.2g}"
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("sets", nargs="+", metavar="E=DIR[,DIR...]", help="one directory per seed")
+    ap.add_argument("--out", required=True, help="OUT.md and OUT.png are written")
+    a = ap.parse_args()
+    levels = []
+    for s in a.sets:
+        e, d = s.split("=", 1)
+        levels.append((float(e), d.split(",")))
+    levels.sort()
+    res = [[quantities(d, E) for d in dirs] for E, dirs in levels]  # [level][seed] -> {key: value}
+    keys = list(res[0][0])
+
+    def values(i, k):
+        return [r.get(k, float("nan")) for r in res[i]]
+
+    def mean(i, k):
+        v = [x for x in values(i, k) if x == x]
+        return statistics.mean(v) if v else float("nan")
+
+    head = "| quantity | " + " | ".join(f"E = {E:.3g} Pa ({len(d)} seeds)" for E, d in levels) + " | " + \
+        " | ".join(f"change {levels[i][0]:.2g} -> {levels[i + 1][0]:.2g}" for i in range(len(levels) - 1)) + " |"
+    lines = [
+        "# The paper set against the contact stiffness", "",
+        f"Written {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC by `bench/paper/stiffness_paths.py`"
+        " from the sets: " + "; ".join(f"E = {E:.3g} Pa: " + ", ".join(f"`{x}`" for x in d) for E, d in levels) + ".",
+        "",
+        "Values: mean +- standard deviation over the seeds (every seed's value in the second table). Change:",
+        "of the means; relative for stresses and their ratios, absolute for porosity, coordination and",
+        "the differences / p0.", "",
+        head, "|" + "---|" * (1 + 2 * len(levels) - 1)]
+    for k in keys:
+        absolute = k.endswith("porosity") or k.endswith("coordination") or "/p0" in k
+        ch = []
+        for i in range(len(levels) - 1):
+            a0, a1 = mean(i, k), mean(i + 1, k)
+            ch.append(f"{a1 - a0:+.4f}" if absolute else (f"{(a1 - a0) / abs(a0):+.1%}" if a0 else "n/a"))
+        lines.append(f"| {k} | " + " | ".join(fmt_stat(values(i, k)) for i in range(len(levels))) + " | "
+                     + " | ".join(ch) + " |")
+    lines += ["", "## Every seed", "", "| quantity | E (Pa) | seeds, in the order of the directories |", "|---|---|---|"]
+    for k in keys:
+        for i, (E, d) in enumerate(levels):
+            lines.append(f"| {k} | {E:.3g} | " + ", ".join(f"{v:.4g}" for v in values(i, k)) + " |")
+    text = "\n".join(lines) + "\n"
+    with open(a.out + ".md", "w") as f:
+        f.write(text)
+    print(text)
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return
+    Es = [E for E, _ in levels]
+    groups = [("porosity (end of preparation)", [k for k in keys if k.endswith("porosity")]),
+              ("coordination (end of preparation)", [k for k in keys if k.endswith("coordination")]),
+              ("q_cap / p_cap (Eq. 4)", [k for k in keys if "q_cap/p_cap" in k]),
+              ("Bishop / Eq. 4 p_cap", [k for k in keys if "Bishop" in k]),
+              ("dry/wet difference / p0, dense contractant", [k for k in keys if "/p0" in k]),
+              ("kappa = E / (2 p) at the largest p_cont", [k for k in keys if k.endswith("kappa at largest p_cont")])]
+    fig, axs = plt.subplots(2, 3, figsize=(15, 8))
+    for ax, (title, ks) in zip(axs.flat, groups):
+        for k in ks:
+            m = [mean(i, k) for i in range(len(levels))]
+            sd = [statistics.stdev([x for x in values(i, k) if x == x]) if len(values(i, k)) > 1 else 0.0
+                  for i in range(len(levels))]
+            ax.errorbar(Es, m, yerr=sd, fmt="o-", label=k, lw=1, capsize=2)
+        ax.set_xscale("log")
+        if title.startswith("kappa"):
+            ax.set_yscale("log")
+        ax.set_xlabel("Young's modulus E (Pa)")
+        ax.set_title(title, fontsize=10)
+        ax.legend(fontsize=5)
+    fig.tight_layout()
+    fig.savefig(a.out + ".png", dpi=110)
+
+
+if __name__ == "__main__":
+    main()

@@ -12,8 +12,8 @@ k_n = 2 E R1 R2 / (R1 + R2) = E R for two spheres of the mean radius R and d = 2
 given at the sample's initial p and at the largest p_cont of its paths. Quantities:
   - porosity and coordination (2 contacts / spheres) of the four samples at the end of their preparation;
   - q_cap / p_cap (Eq. 4) and Bishop / Eq. 4 p_cap along R = 1 and R = 5 at ||eps|| = 2, 5, 10 %;
-  - dry/wet differences (wet - dry) / p0 of q_cont and p_cont along the contractant R = 0 and R = 5
-    paths, p0 the dry sample's initial p;
+  - dry/wet differences (wet - dry) of q_cont and p_cont along the contractant R = 0 and R = 5
+    paths, over p0 (the dry sample's initial p) and over the dry path's p_cont at the same strain;
   - the largest p_cont of each path, and kappa there.
 Each quantity's change between successive stiffness levels is listed beside it.
 """
@@ -72,7 +72,9 @@ def quantities(run_dir, E):
             dry, wet = series[f"{packing}_dry_R{R}"], series[f"{packing}_wet_R{R}"]
             for x in STRAINS:
                 for k in ("q_cont_Pa", "p_cont_Pa"):
-                    q[f"{packing} R{R}: d{k[0]}_cont/p0 at {x:.0%}"] = (at_strain(wet, x, k) - at_strain(dry, x, k)) / P0[packing]
+                    d = at_strain(wet, x, k) - at_strain(dry, x, k)
+                    q[f"{packing} R{R}: d{k[0]}_cont/p0 at {x:.0%}"] = d / P0[packing]
+                    q[f"{packing} R{R}: d{k[0]}_cont/p_cont dry at {x:.0%}"] = d / at_strain(dry, x, "p_cont_Pa")
     for name, c in series.items():
         if name.endswith("triaxial"):
             continue
@@ -120,10 +122,10 @@ def main():
         "",
         "Values: mean +- standard deviation over the seeds (every seed's value in the second table). Change:",
         "of the means; relative for stresses and their ratios, absolute for porosity, coordination and",
-        "the differences / p0.", "",
+        "the dry/wet differences.", "",
         head, "|" + "---|" * (1 + 2 * len(levels) - 1)]
     for k in keys:
-        absolute = k.endswith("porosity") or k.endswith("coordination") or "/p0" in k
+        absolute = k.endswith("porosity") or k.endswith("coordination") or "/p" in k
         ch = []
         for i in range(len(levels) - 1):
             a0, a1 = mean(i, k), mean(i + 1, k)
@@ -149,7 +151,7 @@ def main():
               ("coordination (end of preparation)", [k for k in keys if k.endswith("coordination")]),
               ("q_cap / p_cap (Eq. 4)", [k for k in keys if "q_cap/p_cap" in k]),
               ("Bishop / Eq. 4 p_cap", [k for k in keys if "Bishop" in k]),
-              ("dry/wet difference / p0, dense contractant", [k for k in keys if "/p0" in k]),
+              ("dry/wet difference / dry p_cont, dense contractant", [k for k in keys if "/p_cont dry" in k]),
               ("kappa = E / (2 p) at the largest p_cont", [k for k in keys if k.endswith("kappa at largest p_cont")])]
     fig, axs = plt.subplots(2, 3, figsize=(15, 8))
     for ax, (title, ks) in zip(axs.flat, groups):

@@ -40,10 +40,10 @@ PATHS_R = (0.0, 0.2, 1.0, 5.0)
 RATE_FACTOR = {0.2: 0.3}
 
 
-def run_list(kind):
+def run_list(kind, packings=tuple(PACKINGS)):
     cfg = SETS[kind]
     runs = []
-    for packing in PACKINGS:
+    for packing in packings:
         scene = os.path.join(ROOT, "examples", "paper", packing + ".toml")
         for k, rate in enumerate(cfg["rates"]):
             for state in ("dry", "wet"):
@@ -117,6 +117,8 @@ def main():
     ap.add_argument("--build", default=os.environ.get("MUNSAT_BUILD_DIR", os.path.join(ROOT, "build")))
     ap.add_argument("--table", default=os.path.join(ROOT, "out", "water_glass.h5"))
     ap.add_argument("--no-plots", action="store_true", help="table1.md and summary.json only")
+    ap.add_argument("--packings", default=",".join(PACKINGS),
+                    help="comma-separated: the samples to run (default: dense,loose)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="a scene setting for every run, after the run's own (munsat-run --set; repeatable), "
                          "e.g. material.young=35e6 or stage.0.seed=2")
@@ -131,8 +133,12 @@ def main():
             sys.exit(f"paper: {exe} not found: build first (bash scripts/build.sh) or pass --build DIR")
     if args.jobs < 1:
         sys.exit(f"paper: --jobs {args.jobs}: must be >= 1")
+    packings = tuple(x for x in args.packings.split(",") if x)
+    for x in packings:
+        if x not in PACKINGS:
+            sys.exit(f"paper: --packings {args.packings}: {x!r} is not one of {', '.join(PACKINGS)}")
     ensure_table(args)
-    runs = run_list(kind)
+    runs = run_list(kind, packings)
     count = SETS[kind]["count"]
     os.makedirs(args.out, exist_ok=True)
     print(f"paper: {kind} set, {len(runs)} runs of {count} spheres, {args.jobs} at a time, in {args.out}", flush=True)

@@ -19,6 +19,7 @@ Each quantity's change between successive stiffness levels is listed beside it.
 """
 import argparse
 import datetime
+import json
 import os
 import statistics
 import sys
@@ -49,11 +50,15 @@ def last_of_stage(cols, stage, key):
 
 
 def quantities(run_dir, E):
-    series = {}
+    series, young = {}, {}
     for name in sorted(os.listdir(run_dir)):
         f = os.path.join(run_dir, name, "timeseries.csv")
-        if os.path.exists(os.path.join(run_dir, name, "done.json")):
+        done = os.path.join(run_dir, name, "done.json")
+        if os.path.exists(done):
             series[name] = read_series(f)
+            with open(done) as fd:  # the run's own E when its command set one (the last --set wins)
+                sets = [c.split("=", 1)[1] for c in json.load(fd)["command"] if c.startswith("material.young=")]
+            young[name] = float(sets[-1]) if sets else E
     q = {}
     for packing in ("dense", "loose"):
         for state in ("dry", "wet"):
@@ -61,7 +66,7 @@ def quantities(run_dir, E):
             st = PREP_STAGE[state]
             q[f"{packing} {state}: porosity"] = last_of_stage(c, st, "porosity")
             q[f"{packing} {state}: coordination"] = last_of_stage(c, st, "coordination")
-            q[f"{packing} {state}: kappa at p0"] = E / (2.0 * last_of_stage(c, st, "p_cont_Pa"))
+            q[f"{packing} {state}: kappa at p0"] = young[f"{packing}_{state}_R1"] / (2.0 * last_of_stage(c, st, "p_cont_Pa"))
         for R in ("1", "5"):
             c = series[f"{packing}_wet_R{R}"]
             for x in STRAINS:
@@ -80,7 +85,7 @@ def quantities(run_dir, E):
             continue
         pmax = max(v for v, s in zip(c["p_cont_Pa"], c["stage"]) if int(s) == PATH_STAGE)
         q[f"{name}: largest p_cont (kPa)"] = pmax / 1e3
-        q[f"{name}: kappa at largest p_cont"] = E / (2.0 * pmax)
+        q[f"{name}: kappa at largest p_cont"] = young[name] / (2.0 * pmax)
     return q
 
 
@@ -125,7 +130,7 @@ def main():
         "the dry/wet differences.", "",
         head, "|" + "---|" * (1 + 2 * len(levels) - 1)]
     for k in keys:
-        absolute = k.endswith("porosity") or k.endswith("coordination") or "/p" in k
+        absolute = k.endswith("porosity") or k.endswith("coordination") or "_cont/p" in k
         ch = []
         for i in range(len(levels) - 1):
             a0, a1 = mean(i, k), mean(i + 1, k)

@@ -134,6 +134,8 @@ def main():
     if args.jobs < 1:
         sys.exit(f"paper: --jobs {args.jobs}: must be >= 1")
     packings = tuple(x for x in args.packings.split(",") if x)
+    if not packings:
+        sys.exit(f"paper: --packings {args.packings!r}: name at least one of {', '.join(PACKINGS)}")
     for x in packings:
         if x not in PACKINGS:
             sys.exit(f"paper: --packings {args.packings}: {x!r} is not one of {', '.join(PACKINGS)}")

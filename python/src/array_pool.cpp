@@ -37,7 +37,11 @@ class BlockPool {
         }
     }
     void* p = std::aligned_alloc(kPage, bytes);
-    if (!p) throw std::bad_alloc();
+    if (!p) {  // the free blocks of other sizes go back to the system first, then one more try
+      trim();
+      p = std::aligned_alloc(kPage, bytes);
+    }
+    if (!p) throw std::bad_alloc();  // MemoryError in Python
 #ifdef MADV_HUGEPAGE
     madvise(p, bytes, MADV_HUGEPAGE);  // advice only: without it, small pages
 #endif
@@ -60,6 +64,15 @@ class BlockPool {
       }
     }
     for (void* p : evicted) std::free(p);
+  }
+  void trim() {
+    std::list<Block> all;
+    {
+      std::lock_guard<std::mutex> lk(mutex_);
+      all.swap(free_);
+      free_bytes_ = 0;
+    }
+    for (const Block& b : all) std::free(b.data);
   }
   std::size_t free_bytes() {
     std::lock_guard<std::mutex> lk(mutex_);

@@ -140,3 +140,41 @@ def test_large_outputs_reuse_memory_and_never_share_it(small_table):
         one = t.query(1.2, 20.0, 17.0, float(gap_a[i]))
         for k, v in one.items():
             np.testing.assert_array_equal(c[k][i], np.asarray(v), err_msg=f"{k} at {i}")
+
+
+CHILD_UNDER_A_MEMORY_LIMIT = r"""
+import resource, sys, numpy as np, munsat
+t = munsat.Table(sys.argv[1])
+fv = ("force", "volume")
+g1, g2 = np.full(15_000_000, 0.001), np.full(16_000_000, 0.001)  # columns of 120 and 128 MB
+a = t.query(1.0, 0.0, 10.0, g1, quantities=fv, threads=1)
+del a  # its blocks go to the free list
+held = munsat._core._pooled_free_bytes()
+vm = int(open("/proc/self/statm").read().split()[0]) * resource.getpagesize()
+resource.setrlimit(resource.RLIMIT_AS, (vm + int(sys.argv[2]) * 2**20, resource.RLIM_INFINITY))
+try:
+    b = t.query(1.0, 0.0, 10.0, g2, quantities=fv, threads=1)
+    print("ok", held, munsat._core._pooled_free_bytes(), bool(np.isfinite(b["force"]).all()))
+except MemoryError:
+    print("MemoryError", held, munsat._core._pooled_free_bytes())
+"""
+
+
+@pytest.mark.parametrize("headroom_mb", [200, 0])
+def test_out_of_memory_returns_free_blocks_first_then_raises(small_table, tmp_path, headroom_mb):
+    # under an address-space limit the new call's columns (about 250 MB) fit only once the free
+    # list's blocks of other sizes (about 250 MB, not reusable for this size) are returned: with
+    # 200 MB of headroom the call succeeds and the list is empty; with none even that is not
+    # enough and the call raises MemoryError (the child carries on and reports it)
+    import subprocess
+    import sys
+    script = tmp_path / "child.py"
+    script.write_text(CHILD_UNDER_A_MEMORY_LIMIT)
+    p = subprocess.run([sys.executable, str(script), str(small_table), str(headroom_mb)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    words = p.stdout.split()
+    assert int(words[1]) >= 2 * 15_000_000 * 8  # the first call's two columns were held
+    assert words[0] == ("ok" if headroom_mb else "MemoryError"), p.stdout
+    if headroom_mb:
+        assert int(words[2]) == 0  # returned to the system, and the call went through
+        assert words[3] == "True"

@@ -2,6 +2,7 @@
 """Table 1, Figs. 2-6 and the summary numbers of the paper reproduction, from scripts/paper.py's runs.
 
 Usage: /usr/bin/python3 scripts/plot_paper.py RUN_DIR RESULTS_DIR [--no-plots]
+RUN_DIR may also be a set packed by scripts/paper_archive.py (the results need nothing else).
 
 Writes RESULTS_DIR/table1.md (the paper's Table 1 beside ours, with the differences and the
 tolerances of the comparison), RESULTS_DIR/summary.json (every number quoted in the README) and, unless
@@ -14,6 +15,8 @@ import json
 import math
 import os
 import sys
+import tarfile
+import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from timeseries import read_series  # noqa: E402
@@ -48,6 +51,20 @@ def interp(xs, ys, x):
             t = (x - xs[k - 1]) / (xs[k] - xs[k - 1]) if xs[k] > xs[k - 1] else 1.0
             return ys[k - 1] + t * (ys[k] - ys[k - 1])
     return float("nan")
+
+
+def unpack(archive, into):
+    """A set packed by scripts/paper_archive.py, unpacked into the folder `into`: regular files only,
+    relative paths without '..' (anything else refused)."""
+    with tarfile.open(archive) as tar:
+        for m in tar.getmembers():
+            parts = m.name.split("/")
+            if not m.isfile() or m.name.startswith("/") or ".." in parts or len(parts) > 2:
+                sys.exit(f"plot_paper: {archive}: unexpected member {m.name!r} (not a packed paper set)")
+            dest = os.path.join(into, *parts)
+            os.makedirs(os.path.dirname(dest), exist_ok=True)
+            with tar.extractfile(m) as src, open(dest, "wb") as f:
+                f.write(src.read())
 
 
 def load_runs(run_dir):
@@ -353,6 +370,10 @@ def main():
     if len(sys.argv) < 3:
         sys.exit(__doc__)
     run_dir, res_dir = sys.argv[1], sys.argv[2]
+    if os.path.isfile(run_dir):  # a packed set (scripts/paper_archive.py)
+        unpacked = tempfile.TemporaryDirectory(prefix="munsat_paper_")
+        unpack(run_dir, unpacked.name)
+        run_dir = unpacked.name
     plots = "--no-plots" not in sys.argv[3:]
     os.makedirs(res_dir, exist_ok=True)
     runs = load_runs(run_dir)

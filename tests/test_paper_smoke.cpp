@@ -13,6 +13,7 @@
 #include <string>
 
 #include "cli_runner.hpp"
+#include "test_files.hpp"
 #include "wet_test_support.hpp"
 
 namespace {
@@ -96,6 +97,23 @@ TEST(PaperSmoke, SmokeSetRunsAndTable1LiesWithinPhysicalBounds) {
     const double phi = s.summary["mohr_coulomb"][p]["phi_deg"].get<double>();
     EXPECT_GT(phi, 0.0) << p;
     EXPECT_LT(phi, 45.0) << p;
+  }
+
+  // the set packed into one file (scripts/paper_archive.py) gives the same table and summary,
+  // byte for byte, from that file alone
+  const fs::path archive = s.out / "set.tar.xz";
+  const std::string src = MUNSAT_SOURCE_DIR;
+  const auto pack = munsat::testing::run_cli(
+      "/usr/bin/python3", src + "/scripts/paper_archive.py " + s.out.string() + " " + archive.string());
+  ASSERT_EQ(pack.exit_status, 0) << pack.out << pack.err;
+  const auto replot = munsat::testing::run_cli("/usr/bin/python3", src + "/scripts/plot_paper.py " + archive.string() +
+                                                                       " " + (s.out / "from_archive").string() +
+                                                                       " --no-plots");
+  ASSERT_EQ(replot.exit_status, 0) << replot.out << replot.err;
+  for (const char* f : {"table1.md", "summary.json"}) {
+    const std::string direct = munsat::testing::slurp(s.out / "results" / f);
+    EXPECT_FALSE(direct.empty()) << f;
+    EXPECT_EQ(direct, munsat::testing::slurp(s.out / "from_archive" / f)) << f;
   }
   if (!::testing::Test::HasFailure()) fs::remove_all(s.out);
 }

@@ -1,0 +1,49 @@
+#!/usr/bin/env python3
+"""Packs a set of scripts/paper.py runs into one compressed file, from which plot_paper.py
+recomputes table1.md, summary.json and the figures alone.
+
+    /usr/bin/python3 scripts/paper_archive.py RUN_DIR ARCHIVE.tar.xz
+    /usr/bin/python3 scripts/plot_paper.py ARCHIVE.tar.xz RESULTS_DIR
+
+Kept: RUN_DIR/set.json and, for every finished run (one with done.json), its done.json and
+timeseries.csv; not the checkpoints, logs or frames. The archive is the same bytes for the same
+runs (sorted members, no times or owners), written as ARCHIVE.tmp and renamed when complete.
+"""
+import io
+import os
+import sys
+import tarfile
+
+
+def members(run_dir):
+    names = []
+    if os.path.exists(os.path.join(run_dir, "set.json")):
+        names.append("set.json")
+    for run in sorted(os.listdir(run_dir)):
+        if os.path.exists(os.path.join(run_dir, run, "done.json")):
+            names += [f"{run}/done.json", f"{run}/timeseries.csv"]
+    return names
+
+
+def main():
+    if len(sys.argv) != 3:
+        sys.exit(__doc__)
+    run_dir, out = sys.argv[1], sys.argv[2]
+    names = members(run_dir)
+    if not any(n.endswith("done.json") for n in names):
+        sys.exit(f"paper_archive: no finished runs (done.json) under {run_dir}")
+    tmp = out + ".tmp"
+    with tarfile.open(tmp, "w:xz", preset=9, format=tarfile.PAX_FORMAT) as tar:
+        for n in names:
+            with open(os.path.join(run_dir, n), "rb") as f:
+                data = f.read()
+            info = tarfile.TarInfo(n)
+            info.size, info.mtime, info.mode = len(data), 0, 0o644
+            tar.addfile(info, io.BytesIO(data))
+    os.replace(tmp, out)
+    print(f"paper_archive: {len(names)} files of {sum(n.endswith('done.json') for n in names)} runs -> {out} "
+          f"({os.path.getsize(out) / 1e6:.1f} MB)")
+
+
+if __name__ == "__main__":
+    main()

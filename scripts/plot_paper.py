@@ -56,15 +56,18 @@ def interp(xs, ys, x):
 def unpack(archive, into):
     """A set packed by scripts/paper_archive.py, unpacked into the folder `into`: regular files only,
     relative paths without '..' (anything else refused)."""
-    with tarfile.open(archive) as tar:
-        for m in tar.getmembers():
-            parts = m.name.split("/")
-            if not m.isfile() or m.name.startswith("/") or ".." in parts or len(parts) > 2:
-                sys.exit(f"plot_paper: {archive}: unexpected member {m.name!r} (not a packed paper set)")
-            dest = os.path.join(into, *parts)
-            os.makedirs(os.path.dirname(dest), exist_ok=True)
-            with tar.extractfile(m) as src, open(dest, "wb") as f:
-                f.write(src.read())
+    try:
+        with tarfile.open(archive) as tar:
+            for m in tar.getmembers():
+                parts = m.name.split("/")
+                if not m.isfile() or m.name.startswith("/") or ".." in parts or len(parts) > 2:
+                    sys.exit(f"plot_paper: {archive}: unexpected member {m.name!r} (not a packed paper set)")
+                dest = os.path.join(into, *parts)
+                os.makedirs(os.path.dirname(dest), exist_ok=True)
+                with tar.extractfile(m) as src, open(dest, "wb") as f:
+                    f.write(src.read())
+    except (tarfile.TarError, EOFError, OSError) as e:
+        sys.exit(f"plot_paper: {archive}: not a readable packed paper set ({e})")
 
 
 def load_runs(run_dir):

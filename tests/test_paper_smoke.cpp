@@ -128,6 +128,15 @@ TEST(PaperSmoke, BadArgumentsAreRejected) {
                                                                     "/scripts/paper.py --smoke --build /nonexistent");
   EXPECT_NE(r2.exit_status, 0);
   EXPECT_NE(r2.err.find("/nonexistent"), std::string::npos) << r2.err;
+  // a file that is not a packed set: a message naming it, a non-zero exit, no traceback
+  const fs::path bad = fs::temp_directory_path() / ("munsat_test_paper_bad_" + std::to_string(getpid()) + ".tar.xz");
+  std::ofstream(bad) << "not an archive";
+  const auto r3 = munsat::testing::run_cli("/usr/bin/python3", std::string(MUNSAT_SOURCE_DIR) + "/scripts/plot_paper.py " +
+                                                                    bad.string() + " " + bad.string() + ".results");
+  EXPECT_NE(r3.exit_status, 0);
+  EXPECT_NE(r3.err.find(bad.string()), std::string::npos) << r3.err;
+  EXPECT_EQ(r3.err.find("Traceback"), std::string::npos) << r3.err;
+  fs::remove(bad);
 }
 
 }  // namespace

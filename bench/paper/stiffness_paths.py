@@ -19,71 +19,54 @@ Each quantity's change between successive stiffness levels is listed beside it.
 """
 import argparse
 import datetime
-import json
 import os
 import statistics
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
-from timeseries import read_series  # noqa: E402
+from plot_paper import PAPER, PATH_STAGE, PREP_STAGE, interp, last_row, load_runs, select  # noqa: E402
 
-PREP_STAGE = {"dry": 2, "wet": 3}
-PATH_STAGE = 4
-P0 = {"dense": 20.6e3, "loose": 17.3e3}
 STRAINS = (0.02, 0.05, 0.10)
 
 
 def at_strain(cols, x, key):
     """The value of key where eps_norm first reaches x on the path stage (linear interpolation)."""
-    xs = [e for e, s in zip(cols["eps_norm"], cols["stage"]) if int(s) == PATH_STAGE]
-    ys = [v for v, s in zip(cols[key], cols["stage"]) if int(s) == PATH_STAGE]
-    for k in range(1, len(xs)):
-        if xs[k] >= x:
-            t = (x - xs[k - 1]) / (xs[k] - xs[k - 1]) if xs[k] > xs[k - 1] else 1.0
-            return ys[k - 1] + t * (ys[k] - ys[k - 1])
-    return float("nan")
-
-
-def last_of_stage(cols, stage, key):
-    v = [x for x, s in zip(cols[key], cols["stage"]) if int(s) == stage]
-    return v[-1] if v else float("nan")
+    path = select(cols, PATH_STAGE)
+    return interp(path["eps_norm"], path[key], x)
 
 
 def quantities(run_dir, E):
-    series, young = {}, {}
-    for name in sorted(os.listdir(run_dir)):
-        f = os.path.join(run_dir, name, "timeseries.csv")
-        done = os.path.join(run_dir, name, "done.json")
-        if os.path.exists(done):
-            series[name] = read_series(f)
-            with open(done) as fd:  # the run's own E when its command set one (the last --set wins)
-                sets = [c.split("=", 1)[1] for c in json.load(fd)["command"] if c.startswith("material.young=")]
-            young[name] = float(sets[-1]) if sets else E
+    runs = load_runs(run_dir)
+    series = {name: r["series"] for name, r in runs.items()}
+    young = {}
+    for name, r in runs.items():  # the run's own E when its command set one (the last --set wins)
+        sets = [c.split("=", 1)[1] for c in r["command"] if c.startswith("material.young=")]
+        young[name] = float(sets[-1]) if sets else E
     q = {}
     for packing in ("dense", "loose"):
         for state in ("dry", "wet"):
-            c = series[f"{packing}_{state}_R1"]
-            st = PREP_STAGE[state]
-            q[f"{packing} {state}: porosity"] = last_of_stage(c, st, "porosity")
-            q[f"{packing} {state}: coordination"] = last_of_stage(c, st, "coordination")
-            q[f"{packing} {state}: kappa at p0"] = young[f"{packing}_{state}_R1"] / (2.0 * last_of_stage(c, st, "p_cont_Pa"))
+            end = last_row(series[f"{packing}_{state}_R1"], PREP_STAGE[state])
+            q[f"{packing} {state}: porosity"] = end["porosity"]
+            q[f"{packing} {state}: coordination"] = end["coordination"]
+            q[f"{packing} {state}: kappa at p0"] = young[f"{packing}_{state}_R1"] / (2.0 * end["p_cont_Pa"])
         for R in ("1", "5"):
             c = series[f"{packing}_wet_R{R}"]
             for x in STRAINS:
                 q[f"{packing} R{R}: q_cap/p_cap at {x:.0%}"] = at_strain(c, x, "q_cap_eq4_Pa") / at_strain(c, x, "p_cap_eq4_Pa")
                 q[f"{packing} R{R}: Bishop/Eq.4 p_cap at {x:.0%}"] = at_strain(c, x, "p_bishop_Pa") / at_strain(c, x, "p_cap_eq4_Pa")
     for packing in ("dense",):
+        p0 = PAPER[(packing, "dry")]["p_kPa"] * 1e3
         for R in ("0", "5"):
             dry, wet = series[f"{packing}_dry_R{R}"], series[f"{packing}_wet_R{R}"]
             for x in STRAINS:
                 for k in ("q_cont_Pa", "p_cont_Pa"):
                     d = at_strain(wet, x, k) - at_strain(dry, x, k)
-                    q[f"{packing} R{R}: d{k[0]}_cont/p0 at {x:.0%}"] = d / P0[packing]
+                    q[f"{packing} R{R}: d{k[0]}_cont/p0 at {x:.0%}"] = d / p0
                     q[f"{packing} R{R}: d{k[0]}_cont/p_cont dry at {x:.0%}"] = d / at_strain(dry, x, "p_cont_Pa")
-    for name, c in series.items():
+    for name in sorted(series):
         if name.endswith("triaxial"):
             continue
-        pmax = max(v for v, s in zip(c["p_cont_Pa"], c["stage"]) if int(s) == PATH_STAGE)
+        pmax = max(select(series[name], PATH_STAGE)["p_cont_Pa"])
         q[f"{name}: largest p_cont (kPa)"] = pmax / 1e3
         q[f"{name}: kappa at largest p_cont"] = young[name] / (2.0 * pmax)
     return q

@@ -109,9 +109,9 @@ double Engine::critical_dt() const {
 
 void Engine::update_dt() { dt = par.dt_fixed > 0.0 ? par.dt_fixed : par.dt_fraction * critical_dt(); }
 
-ListBuild Engine::list_build() const {
+ListBuild Engine::list_build(bool full_range) const {
   ListBuild b;
-  b.gap = full_range_build_ ? interaction_gap() : par.gap;
+  b.gap = full_range ? interaction_gap() : par.gap;
   b.bridge_gap = interaction_gap();
   b.skin = list_skin;
   b.r_max = list_r_max;
@@ -122,24 +122,18 @@ ListBuild Engine::list_build() const {
 
 bool Engine::list_invalid() const { return need_build || munsat::runtime::list_invalid(H, Href, max_disp, list_build()); }
 
-void Engine::build_list() {
+void Engine::build_list(bool full_range) {
   forces_.materialize(p, pairs);
   forces_.forces_at = ForcesAt::kParticles;
   list_r_max = r_max();
   list_skin = skin();
   list_r_min = r_min();
-  build_pairs(p, pairs, H, list_build(), laws_);
+  build_pairs(p, pairs, H, list_build(full_range), laws_);
   Href = H;
   max_disp = 0.0;
   kin_.valid = false;
   need_build = false;
   ++n_rebuilds;
-}
-
-void Engine::build_list_full_range() {
-  full_range_build_ = true;
-  build_list();
-  full_range_build_ = false;
 }
 
 void Engine::index_pairs() {

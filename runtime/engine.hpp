@@ -90,11 +90,10 @@ class Engine {
   // compute_forces + integrate, with the velocity gradient unchanged.
   void advance() { compute_forces(); integrate(); }
 
-  void build_list();
-  // A build that lists every pair within the capillary range, bridge or not (bridges formed at a
-  // distance: WetCoupling::form_distant); other builds list pairs beyond contact + skin only while
-  // they carry a bridge.
-  void build_list_full_range();
+  // full_range: list every pair within the capillary range, bridge or not (bridges formed at a
+  // distance: WetCoupling::form_distant); otherwise pairs beyond contact + skin are listed only
+  // while they carry a bridge.
+  void build_list(bool full_range = false);
   bool list_invalid() const;
   void index_pairs();  // CSR and force-pass layout from pairs.i / pairs.j (after a build or restore)
   // integrate() refreshes the packed kinematics snapshot of the force pass; code that changes
@@ -117,11 +116,10 @@ class Engine {
                     std::int64_t& n_rattlers) const;
 
  private:
-  ListBuild list_build() const;
+  ListBuild list_build(bool full_range = false) const;
   ContactLaws laws_;
   TableCapillary capillary_;
   double capillary_range_ = 0.0;
-  bool full_range_build_ = false;
   ForcePass forces_;
   KinematicsSnapshot kin_;
   ThreadGovernor threads_;

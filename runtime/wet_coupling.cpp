@@ -122,7 +122,7 @@ void WetCoupling::check_capillary_pressure(double u_c, const std::string& uc_key
 }
 
 std::int64_t WetCoupling::form_distant(Engine& eng) {
-  eng.build_list_full_range();  // every pair within the capillary range, bridge or not
+  eng.build_list(/*full_range=*/true);  // every pair within the capillary range, bridge or not
   auto& P = eng.pairs;
   P.size_wet();
   std::int64_t formed = 0;

@@ -3,6 +3,7 @@
 
 #include <sys/mman.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <list>
 #include <mutex>
@@ -15,6 +16,8 @@ namespace {
 
 constexpr std::size_t kPage = std::size_t(2) << 20;
 
+std::size_t rounded(std::size_t bytes) { return (bytes + kPage - 1) / kPage * kPage; }
+
 struct Block {
   void* data;
   std::size_t bytes;  // a multiple of kPage
@@ -25,7 +28,7 @@ struct Block {
 class BlockPool {
  public:
   Block acquire(std::size_t bytes) {
-    bytes = (bytes + kPage - 1) / kPage * kPage;
+    bytes = rounded(bytes);
     {
       std::lock_guard<std::mutex> lk(mutex_);
       for (auto it = free_.begin(); it != free_.end(); ++it)
@@ -36,15 +39,12 @@ class BlockPool {
           return b;
         }
     }
-    void* p = std::aligned_alloc(kPage, bytes);
+    void* p = allocate_huge_pages(bytes);
     if (!p) {  // the free blocks of other sizes go back to the system first, then one more try
       trim();
-      p = std::aligned_alloc(kPage, bytes);
+      p = allocate_huge_pages(bytes);
     }
     if (!p) throw std::bad_alloc();  // MemoryError in Python
-#ifdef MADV_HUGEPAGE
-    madvise(p, bytes, MADV_HUGEPAGE);  // advice only: without it, small pages
-#endif
     return {p, bytes};
   }
   void release(const Block& b) {
@@ -112,5 +112,14 @@ template py::array_t<double> pooled_array<double>(const std::vector<py::ssize_t>
 template py::array_t<bool> pooled_array<bool>(const std::vector<py::ssize_t>&);
 
 std::size_t pooled_free_bytes() { return pool().free_bytes(); }
+
+void* allocate_huge_pages(std::size_t& bytes, std::size_t align) {
+  bytes = rounded(bytes);
+  void* p = std::aligned_alloc(std::max(align, kPage), bytes);
+#ifdef MADV_HUGEPAGE
+  if (p) madvise(p, bytes, MADV_HUGEPAGE);  // advice only: without it, small pages
+#endif
+  return p;
+}
 
 }  // namespace munsat::python

@@ -29,4 +29,9 @@ py::array_t<T> pooled_array(const std::vector<py::ssize_t>& shape);
 // Bytes in the free list now (for tests and diagnostics).
 std::size_t pooled_free_bytes();
 
+// Memory in 2 MB pages (MADV_HUGEPAGE, advice only): bytes rounded up to whole pages (the
+// rounded size written back), aligned to max(align, 2 MB); nullptr when it cannot be had. Free
+// with std::free. The pool's blocks and Table's curve cache (tables.cpp) use it.
+void* allocate_huge_pages(std::size_t& bytes, std::size_t align = std::size_t(2) << 20);
+
 }  // namespace munsat::python

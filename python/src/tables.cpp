@@ -9,8 +9,6 @@
 // under the table's mutex; the lookups run in parallel without the GIL.
 #include <fmt/format.h>
 
-#include <sys/mman.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -236,14 +234,9 @@ class Table {
   // classes, a lookup's lines then sit in a few huge pages instead of thousands of small ones
   // among the heap's other allocations (each class also builds a ~150 KB slice).
   class HugePageChunks : public std::pmr::memory_resource {
-    static constexpr std::size_t kPage = std::size_t(2) << 20;
     void* do_allocate(std::size_t bytes, std::size_t align) override {
-      bytes = (bytes + kPage - 1) / kPage * kPage;
-      void* p = std::aligned_alloc(std::max(align, kPage), bytes);
+      void* p = allocate_huge_pages(bytes, align);
       if (!p) throw std::bad_alloc();
-#ifdef MADV_HUGEPAGE
-      madvise(p, bytes, MADV_HUGEPAGE);  // advice only: without it, small pages
-#endif
       return p;
     }
     void do_deallocate(void* p, std::size_t, std::size_t) override { std::free(p); }

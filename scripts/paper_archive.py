@@ -6,22 +6,37 @@ recomputes table1.md, summary.json and the figures alone.
     /usr/bin/python3 scripts/plot_paper.py ARCHIVE.tar.xz RESULTS_DIR
 
 Kept: RUN_DIR/set.json and, for every finished run (one with done.json), its done.json and
-timeseries.csv; not the checkpoints, logs or frames. The archive is the same bytes for the same
-runs (sorted members, no times or owners), written as ARCHIVE.tmp and renamed when complete.
+timeseries.csv; not the checkpoints, logs or frames. A set with one sub-folder per seed
+(RUN_DIR/seed1, seed2, ...) keeps the same under seedN/ for each seed (its set.json, its finished
+runs). The archive is the same bytes for the same runs (sorted members, no times or owners),
+written as ARCHIVE.tmp and renamed when complete.
 """
 import io
 import os
 import sys
 import tarfile
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from plot_paper import seed_dirs  # noqa: E402
+
+
+def runs_of(folder, prefix=""):
+    names = []
+    if os.path.exists(os.path.join(folder, "set.json")):
+        names.append(prefix + "set.json")
+    for run in sorted(os.listdir(folder)):
+        if os.path.exists(os.path.join(folder, run, "done.json")):
+            names += [f"{prefix}{run}/done.json", f"{prefix}{run}/timeseries.csv"]
+    return names
+
 
 def members(run_dir):
-    names = []
-    if os.path.exists(os.path.join(run_dir, "set.json")):
-        names.append("set.json")
-    for run in sorted(os.listdir(run_dir)):
-        if os.path.exists(os.path.join(run_dir, run, "done.json")):
-            names += [f"{run}/done.json", f"{run}/timeseries.csv"]
+    seeds = seed_dirs(run_dir)
+    if seeds[0][0] is None:
+        return runs_of(run_dir)
+    names = ["set.json"] if os.path.exists(os.path.join(run_dir, "set.json")) else []
+    for label, folder in seeds:
+        names += runs_of(folder, label + "/")
     return names
 
 

@@ -3,7 +3,9 @@
 // scripts/plot_paper.py writes Table 1, the summary and Figs. 2-6. Asserted: the run completes,
 // the Table 1 quantities lie within loose physical bounds (small samples: not the paper's values,
 // which the full set is compared with in examples/paper/results/table1.md), the dry and wet twins
-// share their packing exactly, Eq. 4 matches Eq. 5 and Bishop's estimate is below Eq. 4's.
+// share their packing exactly, Eq. 4 matches Eq. 5 and Bishop's estimate is below Eq. 4's; the
+// statistics over seeds are identities on one seed and on two copies of it (mean = the value,
+// standard deviation 0), and a packed set gives the same results as the folder, byte for byte.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -55,7 +57,10 @@ TEST(PaperSmoke, SmokeSetRunsAndTable1LiesWithinPhysicalBounds) {
     EXPECT_GT(fs::file_size(p), 1000u) << p;
   }
 
-  const auto& ours = s.summary["table1"]["ours"];
+  // one seed (the runs directly under the set's folder), named by the scenes' packing seed
+  ASSERT_EQ(s.summary["seeds"], nlohmann::json::array({"seed1"}));
+  const auto& seed = s.summary["per_seed"]["seed1"];
+  const auto& ours = seed["table1"]["ours"];
   for (const char* k : {"dense_dry", "dense_wet", "loose_dry", "loose_wet"}) {
     ASSERT_TRUE(ours.contains(k)) << k;
     const auto& o = ours[k];
@@ -83,7 +88,7 @@ TEST(PaperSmoke, SmokeSetRunsAndTable1LiesWithinPhysicalBounds) {
   EXPECT_GT(ours["dense_wet"]["S_r_pct"].get<double>(), ours["loose_wet"]["S_r_pct"].get<double>());
 
   // capillary stress: Eq. 4 = Eq. 5, Bishop below
-  const auto& cap = s.summary["capillary"];
+  const auto& cap = seed["capillary"];
   ASSERT_EQ(cap.size(), 8u);
   for (const auto& [k, c] : cap.items()) {
     EXPECT_LT(c["worst_rel_eq4_eq5"].get<double>(), 1e-3) << k;  // the small test table's V* bound
@@ -93,8 +98,8 @@ TEST(PaperSmoke, SmokeSetRunsAndTable1LiesWithinPhysicalBounds) {
     EXPECT_LT(b, 1.0) << k;  // ... and smaller: Bishop underestimates p_cap in the pendular regime
   }
   for (const char* p : {"dense", "loose"}) {
-    ASSERT_TRUE(s.summary["mohr_coulomb"].contains(p)) << p;
-    const double phi = s.summary["mohr_coulomb"][p]["phi_deg"].get<double>();
+    ASSERT_TRUE(seed["mohr_coulomb"].contains(p)) << p;
+    const double phi = seed["mohr_coulomb"][p]["phi_deg"].get<double>();
     EXPECT_GT(phi, 0.0) << p;
     EXPECT_LT(phi, 45.0) << p;
   }
@@ -115,7 +120,63 @@ TEST(PaperSmoke, SmokeSetRunsAndTable1LiesWithinPhysicalBounds) {
     EXPECT_FALSE(direct.empty()) << f;
     EXPECT_EQ(direct, munsat::testing::slurp(s.out / "from_archive" / f)) << f;
   }
-  if (!::testing::Test::HasFailure()) fs::remove_all(s.out);
+  // over one seed: the mean is the seed's value, no standard deviation
+  const auto& t1 = s.summary["over_seeds"]["table1"];
+  for (const char* k : {"dense_dry", "dense_wet", "loose_dry", "loose_wet"}) {
+    for (const char* q : {"p_kPa", "porosity", "coordination", "coordination_mech"}) {
+      EXPECT_EQ(t1[k][q]["mean"], ours[k][q]) << k << " " << q;
+      EXPECT_TRUE(t1[k][q]["sd"].is_null()) << k << " " << q;
+      EXPECT_EQ(t1[k][q]["n"].get<int>(), 1) << k << " " << q;
+    }
+  }
+
+  // the same set twice as a set with one sub-folder per seed: both seeds analysed as the single
+  // one, mean = the value and standard deviation 0 for every quantity; packed and replotted, the
+  // same bytes
+  const fs::path two = s.out.string() + "_seeds";
+  fs::remove_all(two);
+  fs::create_directories(two);
+  fs::create_directory_symlink(s.out, two / "seed1");
+  fs::create_directory_symlink(s.out, two / "seed2");
+  const auto plot2 = munsat::testing::run_cli(
+      "/usr/bin/python3",
+      src + "/scripts/plot_paper.py " + two.string() + " " + (two / "results").string() + " --no-plots");
+  ASSERT_EQ(plot2.exit_status, 0) << plot2.out << plot2.err;
+  const auto summary2 = nlohmann::json::parse(munsat::testing::slurp(two / "results" / "summary.json"));
+  ASSERT_EQ(summary2["seeds"], nlohmann::json::array({"seed1", "seed2"}));
+  auto s1 = summary2["per_seed"]["seed1"];
+  EXPECT_EQ(s1, summary2["per_seed"]["seed2"]);
+  s1.erase("set");
+  EXPECT_EQ(s1, seed);
+  for (const auto& [k, rows] : summary2["over_seeds"]["table1"].items()) {
+    for (const auto& [q, e] : rows.items()) {
+      if (!e.is_object() || e["n"].get<int>() == 0) continue;
+      EXPECT_EQ(e["n"].get<int>(), 2) << k << " " << q;
+      EXPECT_EQ(e["mean"], seed["table1"]["ours"][k][q]) << k << " " << q;
+      EXPECT_EQ(e["sd"].get<double>(), 0.0) << k << " " << q;
+    }
+  }
+  for (const auto& [packing, t] : summary2["over_seeds"]["triaxial"].items()) {
+    EXPECT_EQ(t["phi_deg"]["mean"], seed["mohr_coulomb"][packing]["phi_deg"]) << packing;
+    EXPECT_EQ(t["phi_deg"]["sd"].get<double>(), 0.0) << packing;
+  }
+  const fs::path archive2 = two / "set.tar.xz";
+  const auto pack2 = munsat::testing::run_cli(
+      "/usr/bin/python3", src + "/scripts/paper_archive.py " + two.string() + " " + archive2.string());
+  ASSERT_EQ(pack2.exit_status, 0) << pack2.out << pack2.err;
+  const auto replot2 = munsat::testing::run_cli(
+      "/usr/bin/python3", src + "/scripts/plot_paper.py " + archive2.string() + " " + (two / "from_archive").string() +
+                              " --no-plots");
+  ASSERT_EQ(replot2.exit_status, 0) << replot2.out << replot2.err;
+  for (const char* f : {"table1.md", "summary.json"}) {
+    const std::string direct = munsat::testing::slurp(two / "results" / f);
+    EXPECT_FALSE(direct.empty()) << f;
+    EXPECT_EQ(direct, munsat::testing::slurp(two / "from_archive" / f)) << f;
+  }
+  if (!::testing::Test::HasFailure()) {
+    fs::remove_all(two);
+    fs::remove_all(s.out);
+  }
 }
 
 TEST(PaperSmoke, BadArgumentsAreRejected) {

@@ -6,7 +6,8 @@ only in material.young, side by side.
         3.5e6=out/paper_E3.5e6_s1,out/paper_E3.5e6_s2 35e6=out/paper_E35e6_s1,out/paper_E35e6_s2
 
 Each argument is E (Pa) = the run directories (comma-separated, one per seed) of
-`scripts/paper.py --quick --set material.young=E [--set stage.0.seed=N]`.
+`scripts/paper.py --quick --set material.young=E [--set stage.0.seed=N]`, or a set folder with one
+sub-folder per seed (DIR/seed1, DIR/seed2, ...: each one seed).
 Writes OUT.md (tables) and OUT.png (chart). The stiffness level is kappa = k_n / (p d) with
 k_n = 2 E R1 R2 / (R1 + R2) = E R for two spheres of the mean radius R and d = 2 R: kappa = E / (2 p),
 given at the sample's initial p and at the largest p_cont of its paths. Quantities:
@@ -24,15 +25,8 @@ import statistics
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
-from plot_paper import PAPER, PATH_STAGE, PREP_STAGE, interp, last_row, load_runs, select  # noqa: E402
-
-STRAINS = (0.02, 0.05, 0.10)
-
-
-def at_strain(cols, x, key):
-    """The value of key where eps_norm first reaches x on the path stage (linear interpolation)."""
-    path = select(cols, PATH_STAGE)
-    return interp(path["eps_norm"], path[key], x)
+from plot_paper import (PAPER, PATH_STAGE, PREP_STAGE, STRAINS, at_strain, fmt_stat, last_row,  # noqa: E402
+                        load_runs, seed_dirs, select)
 
 
 def quantities(run_dir, E):
@@ -64,7 +58,7 @@ def quantities(run_dir, E):
                     q[f"{packing} R{R}: d{k[0]}_cont/p0 at {x:.0%}"] = d / p0
                     q[f"{packing} R{R}: d{k[0]}_cont/p_cont dry at {x:.0%}"] = d / at_strain(dry, x, "p_cont_Pa")
     for name in sorted(series):
-        if name.endswith("triaxial"):
+        if runs[name]["kind"] != "path":
             continue
         pmax = max(select(series[name], PATH_STAGE)["p_cont_Pa"])
         q[f"{name}: largest p_cont (kPa)"] = pmax / 1e3
@@ -72,24 +66,16 @@ def quantities(run_dir, E):
     return q
 
 
-def fmt_stat(vals):
-    vals = [v for v in vals if v == v]
-    if not vals:
-        return "n/a"
-    if len(vals) == 1:
-        return f"{vals[0]:.4g}"
-    return f"{statistics.mean(vals):.4g} +- {statistics.stdev(vals):.2g}"
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("sets", nargs="+", metavar="E=DIR[,DIR...]", help="one directory per seed")
+    ap.add_argument("sets", nargs="+", metavar="E=DIR[,DIR...]",
+                    help="one directory per seed, or one set folder with a sub-folder per seed")
     ap.add_argument("--out", required=True, help="OUT.md and OUT.png are written")
     a = ap.parse_args()
     levels = []
     for s in a.sets:
         e, d = s.split("=", 1)
-        levels.append((float(e), d.split(",")))
+        levels.append((float(e), [folder for x in d.split(",") for _, folder in seed_dirs(x)]))
     levels.sort()
     res = [[quantities(d, E) for d in dirs] for E, dirs in levels]  # [level][seed] -> {key: value}
     keys = list(res[0][0])

@@ -469,6 +469,9 @@ def aggregate(per_seed):
             if v is not None and (worst["value"] is None or v > worst["value"]):
                 worst = dict(value=v, seed=label, path=path)
 
+    worst_per_seed = over({label: max(finite(get(s, "capillary", p, "worst_rel_eq4_eq5") for p in cap), default=None)
+                           for label, s in per_seed.items()})
+
     ag = {}
     for path in union(per_seed, "dry_wet_agreement"):
         ag[path] = {f"{e:g}": {q: col("dry_wet_agreement", path, "at", f"{e:g}", q)
@@ -519,7 +522,7 @@ def aggregate(per_seed):
             I = dict(I=x["I"], seed=label, run=x["run"], p_cont_min_kPa=x["p_cont_min_kPa"])
 
     return dict(seeds=len(per_seed), table1=t1, all_means_within_tolerance=ok, capillary=cap,
-                worst_rel_eq4_eq5=worst, dry_wet_agreement=ag, starts=dict(per_path=st, largest=largest, drops=drops),
+                worst_rel_eq4_eq5=dict(worst, over_seeds=worst_per_seed), dry_wet_agreement=ag, starts=dict(per_path=st, largest=largest, drops=drops),
                 triaxial=tri, mc_bound=mb, rate_check=rc, inertial_number_max=I)
 
 
@@ -589,8 +592,9 @@ def markdown(summary):
                              + " | ".join(cells(row[f"{e:g}"][q], labels, ".3f")) + " |")
     w = agg["worst_rel_eq4_eq5"]
     lines += ["", "Worst relative |Eq. 4 - Eq. 5| along the wet paths: "
-              f"{num(w['value'], '.2e')} ({w['seed']}, {w['path']}); "
-              "per path and seed in summary.json."]
+              f"{num(w['value'], '.2e')} ({w['seed']}, {w['path']}); each seed's worst: "
+              + ", ".join(f"{label} {num(v, '.2e')}" for label, v in w["over_seeds"]["per_seed"].items())
+              + "; per path in summary.json."]
 
     lines += ["", "## Dry vs wet contact stress", "",
               "(wet - dry) of q_cont and p_cont at the same ||eps||, in %: over the dry path's p_cont there",

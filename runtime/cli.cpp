@@ -80,6 +80,10 @@ int run_cli(int argc, char** argv) {
       ->check(CLI::Range(1, 4096));
   app.add_option("--stop-after", opt.stop_after, "stop at this global step and write a checkpoint")
       ->check(CLI::Range(std::int64_t{0}, INT64_MAX));
+  app.add_option("--stop-in-stage", opt.stop_in_stage,
+                 "stop with a checkpoint after the first step of stage N ([[stage]] index); --resume it with --set "
+                 "on later stages to branch several tests from one preparation")
+      ->check(CLI::Range(0, 1 << 30));
   app.add_option("--checkpoint", opt.checkpoint_override, "checkpoint file (overrides output.dir/output.checkpoint)")
       ->check(kNotAnOption);
   app.add_option("--export-packing", opt.export_packing, "write the final packing (cell, x y z r) as text")

@@ -245,6 +245,11 @@ std::unique_ptr<Runner> Runner::from_checkpoint(const std::string& path, const s
   scene.positions.clear();  // the particles come from the checkpoint
   o.base_dir = h.base_dir;
   auto r = std::make_unique<Runner>(std::move(scene), std::move(o));
+  if ((r->wet_ != nullptr) != !h.table_digest.empty())
+    throw InputError("--set", overrides.empty() ? std::string("(none)") : fmt::format("{}", fmt::join(overrides, " ")),
+                     fmt::format("settings that keep the run {} as in the checkpoint {}: its output columns and "
+                                 "its table are fixed when it starts (branch dry and wet tests from separate "
+                                 "preparations)", h.table_digest.empty() ? "dry" : "wet", path));
   if (r->table_digest() != h.table_digest)
     throw InputError("material.table", r->sc.table,
                      fmt::format("content digest {} differs from {} recorded in the checkpoint {}: the table was "
@@ -357,6 +362,9 @@ int Runner::run() {
     h5_ = std::make_unique<Hdf5Series>(path_join(sc.out_dir, sc.hdf5), hdf5_columns(wet_ != nullptr), resumed_);
     if (resumed_) h5_->truncate_to(hdf5_rows);
   }
+  if (opt.stop_in_stage >= 0 && (sc.stages.empty() || sc.stages.back().file_index < opt.stop_in_stage))
+    throw InputError("--stop-in-stage", std::to_string(opt.stop_in_stage),
+                     fmt::format("a [[stage]] index of the scene, 0 to {}", sc.stages.empty() ? 0 : sc.stages.back().file_index));
   wall0_ = last_progress_ = stage_wall0_ = wall_now();
   step_at_progress_ = stage_step0_ = eng.step;
   const std::string ck = checkpoint_path();
@@ -375,7 +383,9 @@ int Runner::run() {
         continue;
       }
     }
-    if ((opt.stop_after >= 0 && eng.step >= opt.stop_after) ||
+    const bool in_stop_stage = opt.stop_in_stage >= 0 && st.stage_step >= 1 &&
+                               sc.stages[st.index].file_index >= opt.stop_in_stage;
+    if ((opt.stop_after >= 0 && eng.step >= opt.stop_after) || in_stop_stage ||
         (opt.stop_request && opt.stop_request->load(std::memory_order_relaxed))) {
       write_checkpoint(ck);
       if (!opt.quiet) fmt::print("stopped at step {}; checkpoint {}\n", eng.step, ck);

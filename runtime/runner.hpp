@@ -29,6 +29,10 @@ namespace munsat::runtime {
 struct RunOptions {
   int threads = 0;                 // 0: scene's integrator.threads, then OpenMP default
   std::int64_t stop_after = -1;    // stop (with a checkpoint) when the global step reaches this
+  // Stop (with a checkpoint) once the stage with this [[stage]] index, or the first later one not
+  // skipped, has run its first step. Resumed with --set, the stages after it may differ: one
+  // preparation, several tests branched from it, each bitwise the run it would have been alone.
+  int stop_in_stage = -1;
   bool quiet = false;              // no progress / summary on stdout
   std::string checkpoint_override; // write checkpoints here instead of output.checkpoint
   std::string export_packing;      // write the final packing as text (cell + x y z r) here
@@ -58,7 +62,7 @@ class Runner {
   // Restores a checkpoint; overrides (if any) are applied to the stored scene text.
   static std::unique_ptr<Runner> from_checkpoint(const std::string& path, const std::vector<std::string>& overrides,
                                                  RunOptions opt);
-  // Runs until every stage is done (returns 0) or stop_after is reached (returns 1).
+  // Runs until every stage is done (returns 0) or stop_after / stop_in_stage is reached (returns 1).
   int run();
 
   Engine eng;

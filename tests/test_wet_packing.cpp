@@ -2,7 +2,8 @@
 // deviation from the direct solve, S_r against a hand sum of directly solved bridge volumes, the
 // kernel's capillary stress against the measurement, the total-stress servo, a change of u_c
 // breaking exactly the bridges beyond the new rupture distance (and forming none at a distance),
-// resume equal to an uninterrupted wet run, a dry scene loading no table, bad input.
+// resume equal to an uninterrupted wet run, tests branched from one preparation equal to separate
+// runs, a dry scene loading no table, bad input.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,6 +17,7 @@
 #include "runtime/cli.hpp"
 #include "runtime/runner.hpp"
 #include "tablegen/bridge_family.hpp"
+#include "tests/test_files.hpp"
 #include "tests/wet_test_support.hpp"
 
 using namespace munsat;
@@ -223,6 +225,66 @@ TEST(WetPacking, ResumeEqualsUninterrupted) {
   EXPECT_GT(ma.n_bridges, 0);
   EXPECT_EQ(ma.sigma_cap, mc.sigma_cap);
   EXPECT_EQ(ma.S_r, mc.S_r);
+}
+
+// One preparation, stopped in its compaction (--stop-in-stage), then resumed with different later
+// stages: a dry strain path (the wet stage skipped), a wet one with another R, a dry triaxial.
+// Each branch must be byte for byte the run made from scratch with the same settings: its time
+// series (the preparation's rows included) and its final checkpoint.
+TEST(WetPacking, BranchesFromOnePreparationEqualSeparateRuns) {
+  using munsat::testing::slurp;
+  const std::string more = "[[stage]]\ntype = \"strain_path\"\nR = 1.0\nrate = 20.0\ntarget = 0.002\n"
+                           "[[stage]]\ntype = \"triaxial\"\nskip = true\nrate = 20.0\ntarget_eps1 = 0.002\n";
+  const std::vector<std::string> base = {"output.dir=\".\"", "output.checkpoint=\"ck.bin\"", "output.csv=\"ts.csv\"",
+                                         "output.every=50", "stage.2.max_steps=400"};
+  const fs::path root = tmpdir("branch");
+  const auto run = [&](const fs::path& dir, std::vector<std::string> sets, RunOptions o) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    sets.insert(sets.begin(), base.begin(), base.end());
+    o.base_dir = dir.string();
+    Runner r(parse_scene(wet_scene(more), "wet", sets), o);
+    return r.run();
+  };
+  // a dry preparation (the wet stage skipped) and a wet one, each stopped in its compaction
+  RunOptions stop = quiet();
+  stop.stop_in_stage = 1;
+  const fs::path prep_dry = root / "prep_dry", prep_wet = root / "prep_wet";
+  ASSERT_EQ(run(prep_dry, {"stage.2.skip=true"}, stop), 1);
+  ASSERT_EQ(run(prep_wet, {}, stop), 1);
+  struct Branch { fs::path prep; std::vector<std::string> prep_sets, sets; };
+  const std::vector<Branch> branches = {
+      {prep_dry, {"stage.2.skip=true"}, {"stage.3.R=5.0"}},
+      {prep_wet, {}, {"stage.3.R=0.2"}},
+      {prep_dry, {"stage.2.skip=true"}, {"stage.3.skip=true", "stage.4.skip=false"}}};
+  for (std::size_t b = 0; b < branches.size(); ++b) {
+    const Branch& br = branches[b];
+    const fs::path alone = root / ("alone" + std::to_string(b)), branch = root / ("branch" + std::to_string(b));
+    std::vector<std::string> all = br.prep_sets;
+    all.insert(all.end(), br.sets.begin(), br.sets.end());
+    ASSERT_EQ(run(alone, all, quiet()), 0);
+    fs::remove_all(branch);
+    fs::create_directories(branch);
+    for (const char* f : {"ck.bin", "ts.csv"}) fs::copy_file(br.prep / f, branch / f);
+    auto c = Runner::from_checkpoint((branch / "ck.bin").string(), br.sets, quiet());
+    EXPECT_EQ(c->run(), 0);
+    const std::string ts = slurp(alone / "ts.csv");
+    EXPECT_GT(ts.size(), 2000u);
+    EXPECT_TRUE(ts == slurp(branch / "ts.csv")) << "time series of branch " << b << " differ: " << alone << ", " << branch;
+    EXPECT_TRUE(slurp(alone / "ck.bin") == slurp(branch / "ck.bin")) << "checkpoints of branch " << b << " differ";
+  }
+  // a run cannot lose or gain its wet stages on resume (its columns and table are fixed)
+  expect_input_error([&] { Runner::from_checkpoint((prep_wet / "ck.bin").string(), {"stage.2.skip=true"}, quiet()); },
+                     "--set");
+  expect_input_error([&] { Runner::from_checkpoint((prep_dry / "ck.bin").string(), {"stage.2.skip=false"}, quiet()); },
+                     "--set");
+  // the settings of the running stage (or an earlier one) cannot change on resume
+  expect_input_error([&] { Runner::from_checkpoint((prep_dry / "ck.bin").string(), {"stage.1.p=1e4"}, quiet()); },
+                     "--set stage.1.p");
+  // a stage index the scene does not have
+  RunOptions bad = quiet();
+  bad.stop_in_stage = 9;
+  expect_input_error([&] { run(root / "bad", {}, bad); }, "--stop-in-stage");
 }
 
 TEST(WetPacking, DrySceneLoadsNoTable) {

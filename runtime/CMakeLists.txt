@@ -1,5 +1,5 @@
 # munsat_runtime: the DEM (engine, scene, stages, output); munsat-run: its CLI.
-add_library(munsat_runtime STATIC engine.cpp neighbour_list.cpp force_pass.cpp force_pass_dry.cpp
+add_library(munsat_runtime STATIC engine.cpp neighbour_list.cpp near_pairs.cpp force_pass.cpp force_pass_dry.cpp
   force_pass_wet.cpp integrator.cpp simd_level.cpp scene.cpp runner.cpp stages.cpp output_columns.cpp vtk_output.cpp
   checkpoint.cpp packing.cpp cli.cpp omp_wait.cpp hdf5_series.cpp health_check.cpp wet_coupling.cpp scene_table.cpp)
 # Public: Eigen (engine.hpp); the rest is used in the .cpp files only (munsat_tablegen: tables made

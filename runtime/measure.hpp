@@ -20,6 +20,7 @@ struct Measure {
   Mat3 sigma = Mat3::Zero(), sigma_n = Mat3::Zero(), sigma_t = Mat3::Zero();
   double p = 0.0, q = 0.0, p_n = 0.0, q_n = 0.0, p_t = 0.0, q_t = 0.0;
   double porosity = 0.0, volume = 0.0, z = 0.0, z_mech = 0.0;
+  double z_near = 0.0;  // 2 near pairs / spheres (output.near_range; runtime/near_pairs.hpp)
   std::int64_t n_contacts = 0, n_rattlers = 0;
   double unbalanced = 0.0, kinetic = 0.0, dt = 0.0;
   bool wet = false;  // wet scene: the capillary columns are written

@@ -60,6 +60,9 @@ std::vector<OutputColumn> make_columns() {
   b.real("coordination", "-", "2 contacts / spheres", [](const Measure& m) { return m.z; });
   b.real("coordination_mech", "-", "mechanical coordination: without rattlers (spheres with fewer than 2 contacts)",
          [](const Measure& m) { return m.z_mech; });
+  b.real("coordination_near", "-",
+         "2 near pairs / spheres: pairs closer than (1 + output.near_range) (R_i + R_j), touching or not, rattlers included",
+         [](const Measure& m) { return m.z_near; });
   b.add("n_contacts", "-", "contacts (overlapping pairs)", F::integer,
         [](const Measure& m) { return static_cast<double>(m.n_contacts); });
   b.add("n_rattlers", "-", "spheres with fewer than 2 contacts", F::integer,

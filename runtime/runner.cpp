@@ -16,6 +16,7 @@
 #include "common/input_error.hpp"
 #include "common/exit_status.hpp"
 #include "runtime/checkpoint.hpp"
+#include "runtime/near_pairs.hpp"
 #include "runtime/health_check.hpp"
 #include "runtime/output_columns.hpp"
 #include "runtime/vtk_output.hpp"
@@ -127,6 +128,8 @@ Measure Runner::measure() {
   m.porosity = eng.porosity();
   m.volume = eng.volume();
   eng.coordination(m.z, m.z_mech, m.n_contacts, m.n_rattlers);
+  if (!eng.p.r.empty())
+    m.z_near = 2.0 * static_cast<double>(count_near_pairs(eng.p, eng.H, sc.near_range)) / static_cast<double>(eng.p.size());
   m.unbalanced = eng.unbalanced;
   m.kinetic = eng.kinetic_energy();
   m.dt = eng.dt;

@@ -82,6 +82,7 @@ struct Scene {
   std::string checkpoint = "checkpoint.bin";
   std::int64_t checkpoint_every = 0;
   double progress_interval = 1.0;
+  double near_range = 0.01;  // coordination_near: pairs closer than (1 + near_range)(R_i + R_j) (-)
   // [[stage]]
   std::vector<StageSpec> stages;
   // the TOML text after overrides (stored in checkpoints)

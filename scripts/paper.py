@@ -1,17 +1,23 @@
 #!/usr/bin/env python3
 """Reproduce the paper's section 4 (Table 1, Figs. 2-6) with munsat-run: every run, then the plots.
 
-    /usr/bin/python3 scripts/paper.py            # full set: 4000 spheres per sample, 32 paths + 2 triaxials
-    /usr/bin/python3 scripts/paper.py --quick    # 1000 spheres, the 16 paths of the figures + 2 triaxials
+    /usr/bin/python3 scripts/paper.py            # full set: 4000 spheres per sample, seeds 1-4
+    /usr/bin/python3 scripts/paper.py --quick    # 1000 spheres, seed 1
     /usr/bin/python3 scripts/paper.py --smoke    # 300 spheres, short paths (CI)
+    /usr/bin/python3 scripts/paper.py --quick --seeds 1,2,3,4 --rate-check --set material.young=41.2e6
 
 Runs (scenes examples/paper/dense.toml and loose.toml; parameters and reasons in
-examples/paper/README.md): 2 packings (dense, loose) x 2 states (dry, wet twin of the same
-packing) x 4 strain paths of Eq. 6 (R = 0, 0.2, 1, 5) at the base strain rate; the full set
-repeats the 16 paths at half the rate (the inertial-number check: 32 runs), and runs a
-conventional triaxial test on each dry packing (the Mohr-Coulomb lines).
+examples/paper/README.md), per seed: 2 packings (dense, loose) x 2 states (dry, wet twin of the
+same packing) x 4 strain paths of Eq. 6 (R = 0, 0.2, 1, 5), and a conventional triaxial test on
+each dry packing (the Mohr-Coulomb lines). --rate-check repeats the first seed's 16 paths at half
+the strain rate.
 
-Every run is a directory under --out with munsat-run's timeseries.csv, its log and a
+Each sample is prepared once per state: a preparation run stops (munsat-run --stop-in-stage) in
+the scene's stage 2 (dry) or 3 (wet), and every test of that sample resumes a copy of its
+checkpoint and time series with its own stage 4 / 5, byte for byte the run it would be alone.
+The dry and wet preparations of a packing are the same up to the wet stage.
+
+Every run is a directory OUT/seedS/NAME with munsat-run's timeseries.csv, its log and a
 done.json once it has finished; an interrupted set continues where it stopped (finished runs
 are skipped, a run with a checkpoint resumes from it). Runs go --jobs at a time, one thread
 each. At the end scripts/plot_paper.py writes table1.md, summary.json and the figures.
@@ -19,47 +25,53 @@ each. At the end scripts/plot_paper.py writes table1.md, summary.json and the fi
 import argparse
 import json
 import os
+import shutil
 import subprocess
 import sys
 import time
-from concurrent.futures import ThreadPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
-# size of each set: spheres per sample, ||eps|| target of the paths, strain rates (1/s),
-# triaxial eps1 target, lateral stress factors (x the dry packing's p)
+# size of each set: spheres per sample, seeds (one sample of each packing per seed), ||eps||
+# target of the paths, base strain rate (1/s), triaxial eps1 target
 SETS = {
-    "full": dict(count=4000, target=0.10, rates=(5.0, 2.5), triaxial_eps1=0.15),
-    "quick": dict(count=1000, target=0.10, rates=(5.0,), triaxial_eps1=0.15),
-    "smoke": dict(count=300, target=0.01, rates=(5.0,), triaxial_eps1=0.03),
+    "full": dict(count=4000, seeds=(1, 2, 3, 4), target=0.10, rate=20.0, triaxial_eps1=0.25),
+    "quick": dict(count=1000, seeds=(1,), target=0.10, rate=20.0, triaxial_eps1=0.25),
+    "smoke": dict(count=300, seeds=(1,), target=0.01, rate=20.0, triaxial_eps1=0.03),
 }
 PACKINGS = {"dense": 20.6e3, "loose": 17.3e3}  # Table 1: dry p (Pa)
 PATHS_R = (0.0, 0.2, 1.0, 5.0)
-# The dilatant R = 0.2 path unloads the packings to p_cont ~ 1 kPa: it runs at 0.3 x the base rate
-# so that the inertial number stays below 1e-4 there too (plot_paper.py reports the largest one).
-RATE_FACTOR = {0.2: 0.3}
+# The scene's stage in which a preparation stops and its tests branch off (the [[stage]] index):
+# dry in the stabilisation (stage 2), wet in the wet stage (3); the tests differ from stage 4 on.
+BRANCH_STAGE = {"dry": 2, "wet": 3}
 
 
-def run_list(kind, packings=tuple(PACKINGS)):
+def run_list(kind, packings=tuple(PACKINGS), seeds=None, rate_check=False):
+    """The preparations and the tests branched from them, per seed: each test names its prep."""
     cfg = SETS[kind]
-    runs = []
-    for packing in packings:
-        scene = os.path.join(ROOT, "examples", "paper", packing + ".toml")
-        for k, rate in enumerate(cfg["rates"]):
+    preps, tests = [], []
+    for seed in seeds or cfg["seeds"]:
+        sd = f"seed{seed}"
+        for packing in packings:
+            scene = os.path.join(ROOT, "examples", "paper", packing + ".toml")
             for state in ("dry", "wet"):
-                for R in PATHS_R:
-                    rate_R = rate * RATE_FACTOR.get(R, 1.0)
-                    name = f"{packing}_{state}_R{R:g}" + ("" if k == 0 else "_half_rate")
-                    sets = [f"stage.4.R={R!r}", f"stage.4.rate={rate_R!r}", f"stage.4.target={cfg['target']!r}"]
-                    if state == "dry":
-                        sets.append("stage.3.skip=true")
-                    runs.append(dict(name=name, scene=scene, sets=sets, packing=packing, state=state, R=R,
-                                     rate=rate_R, kind="path"))
-        sets = ["stage.3.skip=true", "stage.4.skip=true", "stage.5.skip=false",
-                f"stage.5.lateral_stress={PACKINGS[packing]!r}", f"stage.5.target_eps1={cfg['triaxial_eps1']!r}"]
-        runs.append(dict(name=f"{packing}_dry_triaxial", scene=scene, sets=sets, packing=packing, state="dry",
-                         R=None, rate=5.0, kind="triaxial"))
-    return runs
+                prep = f"{sd}/{packing}_{state}_prep"
+                sets = [f"stage.0.seed={seed}"] + (["stage.3.skip=true"] if state == "dry" else [])
+                preps.append(dict(name=prep, scene=scene, sets=sets, packing=packing, state=state, R=None,
+                                  rate=None, kind="prep", seed=seed, stop_in_stage=BRANCH_STAGE[state]))
+                rates = [(cfg["rate"], "")] + ([(cfg["rate"] / 2, "_half_rate")] if rate_check and seed == (seeds or cfg["seeds"])[0] else [])
+                for rate, suffix in rates:
+                    for R in PATHS_R:
+                        sets = [f"stage.4.R={R!r}", f"stage.4.rate={rate!r}", f"stage.4.target={cfg['target']!r}"]
+                        tests.append(dict(name=f"{sd}/{packing}_{state}_R{R:g}{suffix}", prep=prep, sets=sets,
+                                          packing=packing, state=state, R=R, rate=rate, kind="path", seed=seed))
+                if state == "dry":
+                    sets = ["stage.4.skip=true", "stage.5.skip=false", f"stage.5.rate={cfg['rate']!r}",
+                            f"stage.5.lateral_stress={PACKINGS[packing]!r}", f"stage.5.target_eps1={cfg['triaxial_eps1']!r}"]
+                    tests.append(dict(name=f"{sd}/{packing}_dry_triaxial", prep=prep, sets=sets, packing=packing,
+                                      state="dry", R=None, rate=cfg["rate"], kind="triaxial", seed=seed))
+    return preps, tests
 
 
 def ensure_table(args):
@@ -72,6 +84,9 @@ def ensure_table(args):
 
 
 def execute(run, args, count):
+    """A preparation (stopped with --stop-in-stage, its checkpoint the branch point) or a test: a
+    copy of its preparation's checkpoint and time series, resumed with the test's own stages. Every
+    run works in its own folder (output.dir = "."), so the copies write there."""
     d = os.path.join(args.out, run["name"])
     done = os.path.join(d, "done.json")
     if os.path.exists(done):
@@ -79,25 +94,38 @@ def execute(run, args, count):
     os.makedirs(d, exist_ok=True)
     ckpt = os.path.join(d, "checkpoint.bin")
     env = dict(os.environ, OMP_WAIT_POLICY="passive")
-    if os.path.exists(ckpt):
-        cmd = [args.munsat_run, "--resume", ckpt, "--threads", "1"]
+    if os.path.exists(ckpt):  # its own checkpoint: the run was interrupted
+        cmd = [args.munsat_run, "--resume", "checkpoint.bin", "--threads", "1"]
+        if run["kind"] == "prep":
+            cmd += ["--stop-in-stage", str(run["stop_in_stage"])]
         how = "resumed"
-    else:
-        cmd = [args.munsat_run, run["scene"], "--threads", "1",
-               "--set", f'output.dir="{d}"', "--set", f'material.table="{os.path.abspath(args.table)}"',
+    elif run["kind"] == "prep":
+        cmd = [args.munsat_run, run["scene"], "--threads", "1", "--stop-in-stage", str(run["stop_in_stage"]),
+               "--set", 'output.dir="."', "--set", f'material.table="{os.path.abspath(args.table)}"',
                "--set", f"particles.count={count}", "--set", "output.progress_interval=30.0"]
         for s in run["sets"] + args.set:
             cmd += ["--set", s]
-        how = "ran"
+        how = "prepared"
+    else:
+        src = os.path.join(args.out, run["prep"])
+        for f in ("timeseries.csv", "checkpoint.bin"):
+            shutil.copyfile(os.path.join(src, f), os.path.join(d, f + ".tmp"))
+            os.replace(os.path.join(d, f + ".tmp"), os.path.join(d, "branch.bin" if f == "checkpoint.bin" else f))
+        cmd = [args.munsat_run, "--resume", "branch.bin", "--threads", "1"]
+        for s in run["sets"]:
+            cmd += ["--set", s]
+        how = "branched"
     t0 = time.time()
     with open(os.path.join(d, "log.txt"), "a") as log:
         log.write("$ " + " ".join(cmd) + "\n")
         log.flush()
-        rc = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT, env=env).returncode
+        rc = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT, env=env, cwd=d).returncode
     wall = time.time() - t0
     if rc != 0:
         raise RuntimeError(f"{run['name']}: munsat-run exited with {rc}; see {os.path.join(d, 'log.txt')}")
-    info = {k: run[k] for k in ("name", "packing", "state", "R", "rate", "kind")}
+    if run["kind"] != "prep" and os.path.exists(os.path.join(d, "branch.bin")):
+        os.remove(os.path.join(d, "branch.bin"))
+    info = {k: run.get(k) for k in ("name", "packing", "state", "R", "rate", "kind", "seed", "prep")}
     info.update(wall_s=wall, command=cmd, particles=count)
     tmp = done + ".tmp"
     with open(tmp, "w") as f:
@@ -119,6 +147,10 @@ def main():
     ap.add_argument("--no-plots", action="store_true", help="table1.md and summary.json only")
     ap.add_argument("--packings", default=",".join(PACKINGS),
                     help="comma-separated: the samples to run (default: dense,loose)")
+    ap.add_argument("--seeds", help="comma-separated generation seeds, one sample of each packing per seed "
+                                    "(default: 1,2,3,4 for the full set, 1 otherwise)")
+    ap.add_argument("--rate-check", action="store_true",
+                    help="also run the first seed's 16 paths at half the strain rate (rate_check.png)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="a scene setting for every run, after the run's own (munsat-run --set; repeatable), "
                          "e.g. material.young=35e6 or stage.0.seed=2")
@@ -139,30 +171,44 @@ def main():
     for x in packings:
         if x not in PACKINGS:
             sys.exit(f"paper: --packings {args.packings}: {x!r} is not one of {', '.join(PACKINGS)}")
+    seeds = SETS[kind]["seeds"]
+    if args.seeds:
+        try:
+            seeds = tuple(int(x) for x in args.seeds.split(",") if x)
+        except ValueError:
+            sys.exit(f"paper: --seeds {args.seeds}: comma-separated integers >= 0, e.g. 1,2,3,4")
+        if not seeds or min(seeds) < 0 or len(set(seeds)) != len(seeds):
+            sys.exit(f"paper: --seeds {args.seeds}: distinct integers >= 0, e.g. 1,2,3,4")
     ensure_table(args)
-    runs = run_list(kind, packings)
+    preps, tests = run_list(kind, packings, seeds, args.rate_check)
     count = SETS[kind]["count"]
+    total = len(preps) + len(tests)
     os.makedirs(args.out, exist_ok=True)
-    print(f"paper: {kind} set, {len(runs)} runs of {count} spheres, {args.jobs} at a time, in {args.out}", flush=True)
+    print(f"paper: {kind} set, seeds {','.join(map(str, seeds))}: {len(preps)} preparations and {len(tests)} tests "
+          f"branched from them, {count} spheres, {args.jobs} at a time, in {args.out}", flush=True)
     t0 = time.time()
     finished, cpu = 0, 0.0
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        futs = [pool.submit(execute, r, args, count) for r in runs]
-        for fut in as_completed(futs):
-            run, how, wall = fut.result()
-            finished += 1
-            cpu += wall
-            el = time.time() - t0
-            left = len(runs) - finished
-            eta = el / finished * left if how != "skipped (done)" else 0.0
-            print(f"[{finished:2d}/{len(runs)}] {run['name']:<24s} {how:<15s} {wall:7.1f} s   elapsed {el:6.0f} s"
-                  + (f"   ETA {eta:5.0f} s" if left else ""), flush=True)
+        pending = {pool.submit(execute, r, args, count) for r in preps}
+        while pending:
+            done_now, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in done_now:
+                run, how, wall = fut.result()
+                if run["kind"] == "prep":  # its tests can start
+                    pending |= {pool.submit(execute, t, args, count) for t in tests if t["prep"] == run["name"]}
+                finished += 1
+                cpu += wall
+                el = time.time() - t0
+                left = total - finished
+                print(f"[{finished:2d}/{total}] {run['name']:<28s} {how:<15s} {wall:7.1f} s   elapsed {el:6.0f} s"
+                      + (f"   ETA {el / finished * left:5.0f} s" if left and how != "skipped (done)" else ""),
+                      flush=True)
     wall = time.time() - t0
     with open(os.path.join(args.out, "set.json"), "w") as f:
-        json.dump(dict(kind=kind, runs=len(runs), particles=count, jobs=args.jobs, sets=args.set, wall_s=wall,
+        json.dump(dict(kind=kind, runs=len(tests), preparations=len(preps), seeds=list(seeds), particles=count, jobs=args.jobs, sets=args.set, wall_s=wall,
                        run_wall_sum_s=cpu,
                        started=time.strftime("%Y-%m-%d %H:%M:%S", time.gmtime(t0)) + " UTC"), f, indent=1)
-    print(f"paper: all {len(runs)} runs done, wall {wall:.0f} s (sum over runs {cpu:.0f} s)", flush=True)
+    print(f"paper: all {total} runs done, wall {wall:.0f} s (sum over runs {cpu:.0f} s)", flush=True)
     cmd = [sys.executable, os.path.join(ROOT, "scripts", "plot_paper.py"), args.out, args.results]
     if args.no_plots:
         cmd.append("--no-plots")

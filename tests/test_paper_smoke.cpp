@@ -66,8 +66,12 @@ TEST(PaperSmoke, SmokeSetRunsAndTable1LiesWithinPhysicalBounds) {
     const auto& o = ours[k];
     EXPECT_GT(o["porosity"].get<double>(), 0.33) << k;  // random packings of near-equal spheres
     EXPECT_LT(o["porosity"].get<double>(), 0.47) << k;
-    EXPECT_GT(o["coordination"].get<double>(), 4.0) << k;  // frictional isostatic limit .. soft dense
-    EXPECT_LT(o["coordination"].get<double>(), 7.5) << k;
+    // without rattlers, a packing of stiff frictional spheres needs at least the frictional
+    // isostatic 4 contacts per sphere to hold its stress, and has at most the frictionless 6 plus
+    // a little for the overlaps
+    EXPECT_GT(o["coordination_mech"].get<double>(), 4.0) << k;
+    EXPECT_LT(o["coordination_mech"].get<double>(), 6.5) << k;
+    EXPECT_LE(o["coordination"].get<double>(), o["coordination_mech"].get<double>()) << k;  // rattlers: 0-1 contacts
     // the twins share one packing: every strain path of a sample starts from the same state, bitwise
     EXPECT_GE(o["runs_sharing_this_sample"].get<int>(), 4) << k;
     EXPECT_EQ(o["twin_spread"].get<double>(), 0.0) << k;

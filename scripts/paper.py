@@ -125,7 +125,8 @@ def execute(run, args, count):
         raise RuntimeError(f"{run['name']}: munsat-run exited with {rc}; see {os.path.join(d, 'log.txt')}")
     if run["kind"] != "prep" and os.path.exists(os.path.join(d, "branch.bin")):
         os.remove(os.path.join(d, "branch.bin"))
-    info = {k: run.get(k) for k in ("name", "packing", "state", "R", "rate", "kind", "seed", "prep")}
+    info = {k: run.get(k) for k in ("packing", "state", "R", "rate", "kind", "seed", "prep")}
+    info["name"] = os.path.basename(run["name"])  # within its seed's folder
     info.update(wall_s=wall, command=cmd, particles=count)
     tmp = done + ".tmp"
     with open(tmp, "w") as f:

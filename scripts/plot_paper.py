@@ -112,6 +112,9 @@ def command_seed(runs):
     seed) when none does; None when the runs disagree."""
     seeds = set()
     for r in runs.values():
+        if r.get("seed") is not None:  # scripts/paper.py records it (a test branched from a preparation
+            seeds.add(int(r["seed"]))  # resumes it: its command does not repeat the seed)
+            continue
         sets = [c.split("=", 1)[1] for c in r.get("command", []) if c.startswith("stage.0.seed=")]
         seeds.add(int(sets[-1]) if sets else 1)
     return seeds.pop() if len(seeds) == 1 else None
@@ -141,6 +144,7 @@ def load_runs(run_dir):
         with open(done) as f:
             info = json.load(f)
         info["series"] = read_series(os.path.join(os.path.dirname(done), "timeseries.csv"))
+        info["name"] = os.path.basename(os.path.dirname(done))  # the run's folder, within its seed's
         runs[info["name"]] = info
     if not runs:
         sys.exit(f"plot_paper: no finished runs (done.json) under {run_dir}")

@@ -26,7 +26,20 @@ import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
 from plot_paper import (PAPER, PATH_STAGE, PREP_STAGE, STRAINS, at_strain, fmt_stat, last_row,  # noqa: E402
-                        load_runs, seed_dirs, select)
+                        load_runs, seed_dirs, select, triaxial)
+
+
+def converged_limit(k):
+    """The absolute change that counts as converged for quantity k, or None: a relative 5 %."""
+    if k.endswith("porosity"):
+        return 0.005
+    if "coordination" in k:
+        return 0.1
+    if "S_r" in k:
+        return 0.1
+    if "_cont/p" in k:
+        return 0.05
+    return None
 
 
 def quantities(run_dir, E):
@@ -42,6 +55,11 @@ def quantities(run_dir, E):
             end = last_row(series[f"{packing}_{state}_R1"], PREP_STAGE[state])
             q[f"{packing} {state}: porosity"] = end["porosity"]
             q[f"{packing} {state}: coordination"] = end["coordination"]
+            q[f"{packing} {state}: coordination without rattlers"] = end["coordination_mech"]
+            if "coordination_near" in end:
+                q[f"{packing} {state}: coordination within 1.01 (R1 + R2)"] = end["coordination_near"]
+            if state == "wet":
+                q[f"{packing} wet: S_r (%)"] = 100.0 * end["S_r"]
             q[f"{packing} {state}: kappa at p0"] = young[f"{packing}_{state}_R1"] / (2.0 * end["p_cont_Pa"])
         for R in ("1", "5"):
             c = series[f"{packing}_wet_R{R}"]
@@ -57,6 +75,8 @@ def quantities(run_dir, E):
                     d = at_strain(wet, x, k) - at_strain(dry, x, k)
                     q[f"{packing} R{R}: d{k[0]}_cont/p0 at {x:.0%}"] = d / p0
                     q[f"{packing} R{R}: d{k[0]}_cont/p_cont dry at {x:.0%}"] = d / at_strain(dry, x, "p_cont_Pa")
+    for packing, m in triaxial(runs).items():
+        q[f"{packing} dry triaxial: phi from the {m['line_from']} (deg)"] = m["phi_deg"]
     for name in sorted(series):
         if runs[name]["kind"] != "path":
             continue
@@ -88,7 +108,8 @@ def main():
         return statistics.mean(v) if v else float("nan")
 
     head = "| quantity | " + " | ".join(f"E = {E:.3g} Pa ({len(d)} seeds)" for E, d in levels) + " | " + \
-        " | ".join(f"change {levels[i][0]:.2g} -> {levels[i + 1][0]:.2g}" for i in range(len(levels) - 1)) + " |"
+        " | ".join(f"change {levels[i][0]:.2g} -> {levels[i + 1][0]:.2g}" for i in range(len(levels) - 1)) + \
+        " | converged (last change) |"
     lines = [
         "# The paper set against the contact stiffness", "",
         f"Written {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC by `bench/paper/stiffness_paths.py`"
@@ -97,15 +118,30 @@ def main():
         "Values: mean +- standard deviation over the seeds (every seed's value in the second table). Change:",
         "of the means; relative for stresses and their ratios, absolute for porosity, coordination and",
         "the dry/wet differences.", "",
-        head, "|" + "---|" * (1 + 2 * len(levels) - 1)]
+        head, "|" + "---|" * (2 * len(levels) + 1)]
+    verdicts = []
     for k in keys:
-        absolute = k.endswith("porosity") or k.endswith("coordination") or "_cont/p" in k
+        limit = converged_limit(k)
+        absolute = limit is not None
         ch = []
         for i in range(len(levels) - 1):
             a0, a1 = mean(i, k), mean(i + 1, k)
             ch.append(f"{a1 - a0:+.4f}" if absolute else (f"{(a1 - a0) / abs(a0):+.1%}" if a0 else "n/a"))
+        a0, a1 = mean(len(levels) - 2, k), mean(len(levels) - 1, k)
+        if "kappa" in k or "largest p_cont" in k:
+            ok = "-"  # the stiffness level itself, and the stress that grows with it: not a result
+        elif not (a0 == a0 and a1 == a1) or (not absolute and not a0):
+            ok = "n/a"
+        else:
+            ok = "yes" if (abs(a1 - a0) < limit if absolute else abs(a1 - a0) < 0.05 * abs(a0)) else "NO"
+        if ok != "-":
+            verdicts.append(ok)
         lines.append(f"| {k} | " + " | ".join(fmt_stat(values(i, k)) for i in range(len(levels))) + " | "
-                     + " | ".join(ch) + " |")
+                     + " | ".join(ch) + f" | {ok} |")
+    lines += ["", f"Converged between the two stiffest levels (change below 5 % relative; 0.005 in porosity, 0.1 in "
+              f"coordination, 0.1 point in S_r, 0.05 in a dry/wet difference over p_cont): {verdicts.count('yes')} "
+              f"of {len(verdicts)} quantities yes, {verdicts.count('NO')} NO, {verdicts.count('n/a')} n/a "
+              f"(a path that ends before the strain, or a mean of 0)."]
     lines += ["", "## Every seed", "", "| quantity | E (Pa) | seeds, in the order of the directories |", "|---|---|---|"]
     for k in keys:
         for i, (E, d) in enumerate(levels):
@@ -122,12 +158,14 @@ def main():
         return
     Es = [E for E, _ in levels]
     groups = [("porosity (end of preparation)", [k for k in keys if k.endswith("porosity")]),
-              ("coordination (end of preparation)", [k for k in keys if k.endswith("coordination")]),
+              ("coordination (end of preparation), three rules", [k for k in keys if "coordination" in k]),
+              ("S_r (%) at the end of the wet stage", [k for k in keys if "S_r" in k]),
+              ("dry triaxial: phi (deg)", [k for k in keys if "phi" in k]),
               ("q_cap / p_cap (Eq. 4)", [k for k in keys if "q_cap/p_cap" in k]),
               ("Bishop / Eq. 4 p_cap", [k for k in keys if "Bishop" in k]),
               ("dry/wet difference / dry p_cont, dense contractant", [k for k in keys if "/p_cont dry" in k]),
               ("kappa = E / (2 p) at the largest p_cont", [k for k in keys if k.endswith("kappa at largest p_cont")])]
-    fig, axs = plt.subplots(2, 3, figsize=(15, 8))
+    fig, axs = plt.subplots(3, 3, figsize=(15, 12))
     for ax, (title, ks) in zip(axs.flat, groups):
         for k in ks:
             m = [mean(i, k) for i in range(len(levels))]

@@ -391,11 +391,15 @@ def inertial(runs):
         s = select(r["series"], PATH_STAGE)
         if not s["p_cont_Pa"]:
             continue
-        p0 = s["p_cont_Pa"][0]
+        start = prep_end(runs, r)  # the state the path starts from (its first row is already loaded)
+        p0 = start["p_cont_Pa"] if start else s["p_cont_Pa"][0]
         pall = min(s["p_cont_Pa"])
         if pall < 0.25 * p0:
             unloaded[r["name"]] = dict(p_cont_min_kPa=pall / 1e3, p0_kPa=p0 / 1e3)
-        pmin = min(p for p in s["p_cont_Pa"] if p >= 0.25 * p0)
+        above = [p for p in s["p_cont_Pa"] if p >= 0.25 * p0]
+        if not above:  # unloaded by its first row: no p_cont to take I at
+            continue
+        pmin = min(above)
         I = r["rate"] * MEAN_DIAMETER * math.sqrt(DENSITY / pmin)
         per_run[r["name"]] = dict(I=I, rate=r["rate"], p_cont_min_kPa=pmin / 1e3)
         if I > worst["I"]:

@@ -128,8 +128,10 @@ def main():
             a0, a1 = mean(i, k), mean(i + 1, k)
             ch.append(f"{a1 - a0:+.4f}" if absolute else (f"{(a1 - a0) / abs(a0):+.1%}" if a0 else "n/a"))
         a0, a1 = mean(len(levels) - 2, k), mean(len(levels) - 1, k)
-        if "kappa" in k or "largest p_cont" in k:
-            ok = "-"  # the stiffness level itself, and the stress that grows with it: not a result
+        if "kappa" in k or "largest p_cont" in k or "/p0" in k:
+            # the stiffness level itself and the stress that grows with it; and wet - dry of MPa
+            # stresses over the initial 20 kPa (the agreement is measured over the dry p_cont)
+            ok = "-"
         elif not (a0 == a0 and a1 == a1) or (not absolute and not a0):
             ok = "n/a"
         else:

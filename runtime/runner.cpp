@@ -353,6 +353,9 @@ int Runner::run() {
   const int threads = opt.threads > 0 ? opt.threads : static_cast<int>(sc.threads);
   if (threads > 0) omp_set_num_threads(threads);
   const char* simd = Engine::simd_variant();  // before any output is opened (a bad MUNSAT_SIMD fails here)
+  if (opt.stop_in_stage >= 0 && (sc.stages.empty() || sc.stages.back().file_index < opt.stop_in_stage))
+    throw InputError("--stop-in-stage", std::to_string(opt.stop_in_stage),
+                     fmt::format("a [[stage]] index of the scene, 0 to {}", sc.stages.empty() ? 0 : sc.stages.back().file_index));
   {
     std::error_code ec;
     if (!sc.out_dir.empty()) std::filesystem::create_directories(sc.out_dir, ec);
@@ -365,9 +368,6 @@ int Runner::run() {
     h5_ = std::make_unique<Hdf5Series>(path_join(sc.out_dir, sc.hdf5), hdf5_columns(wet_ != nullptr), resumed_);
     if (resumed_) h5_->truncate_to(hdf5_rows);
   }
-  if (opt.stop_in_stage >= 0 && (sc.stages.empty() || sc.stages.back().file_index < opt.stop_in_stage))
-    throw InputError("--stop-in-stage", std::to_string(opt.stop_in_stage),
-                     fmt::format("a [[stage]] index of the scene, 0 to {}", sc.stages.empty() ? 0 : sc.stages.back().file_index));
   wall0_ = last_progress_ = stage_wall0_ = wall_now();
   step_at_progress_ = stage_step0_ = eng.step;
   const std::string ck = checkpoint_path();

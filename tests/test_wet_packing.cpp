@@ -285,6 +285,7 @@ TEST(WetPacking, BranchesFromOnePreparationEqualSeparateRuns) {
   RunOptions bad = quiet();
   bad.stop_in_stage = 9;
   expect_input_error([&] { run(root / "bad", {}, bad); }, "--stop-in-stage");
+  EXPECT_FALSE(fs::exists(root / "bad" / "ts.csv"));  // refused before any output is opened
 }
 
 TEST(WetPacking, DrySceneLoadsNoTable) {

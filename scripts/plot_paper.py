@@ -548,6 +548,11 @@ def cells(st, labels, f=".4g", scale=1.0):
     return [m] + [num(s(st["per_seed"].get(label)), f) for label in labels]
 
 
+def section(title, text, header, rule):
+    """The lines of a table1.md section: its heading, its explanation, its table's header and rule."""
+    return ["", f"## {title}", ""] + text + ["", header, rule]
+
+
 def markdown(summary):
     labels = summary["seeds"]
     agg = summary["over_seeds"]
@@ -616,13 +621,13 @@ def markdown(summary):
                              + " | ".join(cells(row[f"{e:g}"][q], labels, "+.1f", 100.0)) + " |")
 
     s = agg["starts"]
-    lines += ["", "## Starts of the paths", "",
-              "|p - target| / target in %: dry p_cont against the dry p of Table 1 (20.6 / 17.3 kPa), wet total p",
-              "against 10 kPa; at the end of the preparation and at the first row of the path stage (each seed's",
-              "value: the first row, recorded at ||eps|| = first). Drop: p_cont below a quarter of the sample's",
-              "initial p_cont within ||eps|| <= 1 %, with the ||eps|| (%) where it first is.", "",
-              f"| path | preparation end | \\|\\|eps\\|\\| first (%) | first row | {sc} | drop at the start |",
-              "|---|---|---|---" + sep + "|---|"]
+    lines += section("Starts of the paths", [
+        "|p - target| / target in %: dry p_cont against the dry p of Table 1 (20.6 / 17.3 kPa), wet total p",
+        "against 10 kPa; at the end of the preparation and at the first row of the path stage (each seed's",
+        "value: the first row, recorded at ||eps|| = first). Drop: p_cont below a quarter of the sample's",
+        "initial p_cont within ||eps|| <= 1 %, with the ||eps|| (%) where it first is."],
+        f"| path | preparation end | \\|\\|eps\\|\\| first (%) | first row | {sc} | drop at the start |",
+        "|---|---|---|---" + sep + "|---|")
     drops = {}
     for d in s["drops"]:
         drops.setdefault(d["path"], []).append(f"{d['seed']} {100 * d['eps_norm']:.3f}")
@@ -638,13 +643,13 @@ def markdown(summary):
               + f". Paths with a drop at the start: {len(drops)} of {len(s['per_path'])} ({len(s['drops'])} runs)."]
 
     per = summary["per_seed"]
-    lines += ["", "## Dry triaxial tests and the Mohr-Coulomb lines", "",
-              "Peak: the largest q/p (a true peak: before the end, and the end at least 3 % below it). Plateau: the",
-              "mean q/p over the last 3 % of eps1 (a plateau: it changes there by less than 2 % of it, the change",
-              "of its least-squares line across those 3 %; the range, max - min there, shows the row-to-row",
-              "fluctuation). The line's M: the peak (dense), the plateau (loose); phi = asin(3 M / (6 + M)).", "",
-              "| packing | seed | peak q/p | eps1 at peak (%) | end below peak (%) | true peak | plateau q/p | "
-              "change (%) | range (%) | plateau | M | phi (deg) |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines += section("Dry triaxial tests and the Mohr-Coulomb lines", [
+        "Peak: the largest q/p (a true peak: before the end, and the end at least 3 % below it). Plateau: the",
+        "mean q/p over the last 3 % of eps1 (a plateau: it changes there by less than 2 % of it, the change",
+        "of its least-squares line across those 3 %; the range, max - min there, shows the row-to-row",
+        "fluctuation). The line's M: the peak (dense), the plateau (loose); phi = asin(3 M / (6 + M))."],
+        "| packing | seed | peak q/p | eps1 at peak (%) | end below peak (%) | true peak | plateau q/p | "
+        "change (%) | range (%) | plateau | M | phi (deg) |", "|---|---|---|---|---|---|---|---|---|---|---|---|")
     for packing, t in agg["triaxial"].items():
         for label in labels:
             m = get(per[label], "mohr_coulomb", packing)

@@ -23,10 +23,11 @@ import datetime
 import os
 import statistics
 import sys
+import tempfile
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
 from plot_paper import (PAPER, PATH_STAGE, PREP_STAGE, STRAINS, at_strain, fmt_stat, last_row,  # noqa: E402
-                        load_runs, seed_dirs, select, triaxial)
+                        load_runs, seed_dirs, select, triaxial, unpack)
 
 
 def converged_limit(k):
@@ -89,13 +90,21 @@ def quantities(run_dir, E):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("sets", nargs="+", metavar="E=DIR[,DIR...]",
-                    help="one directory per seed, or one set folder with a sub-folder per seed")
+                    help="one directory per seed, or one set folder with a sub-folder per seed, or such a set "
+                         "packed by scripts/paper_archive.py")
     ap.add_argument("--out", required=True, help="OUT.md and OUT.png are written")
     a = ap.parse_args()
-    levels = []
+    levels, unpacked = [], []
     for s in a.sets:
         e, d = s.split("=", 1)
-        levels.append((float(e), [folder for x in d.split(",") for _, folder in seed_dirs(x)]))
+        folders = []
+        for x in d.split(","):
+            if os.path.isfile(x):  # a set packed by scripts/paper_archive.py
+                unpacked.append(tempfile.TemporaryDirectory(prefix="munsat_stiffness_"))
+                unpack(x, unpacked[-1].name)
+                x = unpacked[-1].name
+            folders += [folder for _, folder in seed_dirs(x)]
+        levels.append((float(e), folders))
     levels.sort()
     res = [[quantities(d, E) for d in dirs] for E, dirs in levels]  # [level][seed] -> {key: value}
     keys = list(res[0][0])
@@ -113,7 +122,7 @@ def main():
     lines = [
         "# The paper set against the contact stiffness", "",
         f"Written {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC by `bench/paper/stiffness_paths.py`"
-        " from the sets: " + "; ".join(f"E = {E:.3g} Pa: " + ", ".join(f"`{x}`" for x in d) for E, d in levels) + ".",
+        " from the sets: " + "; ".join(f"`{x}` ({len(d)} seeds)" for x, (_, d) in zip(a.sets, levels)) + ".",
         "",
         "Values: mean +- standard deviation over the seeds (every seed's value in the second table). Change:",
         "of the means; relative for stresses and their ratios, absolute for porosity, coordination and",

@@ -189,6 +189,8 @@ def main():
         ax.set_xlabel("Young's modulus E (Pa)")
         ax.set_title(title, fontsize=10)
         ax.legend(fontsize=5)
+    for ax in list(axs.flat)[len(groups):]:
+        ax.axis("off")
     fig.tight_layout()
     fig.savefig(a.out + ".png", dpi=110)
 

@@ -57,7 +57,7 @@ TEST(PaperSmoke, SmokeSetRunsAndTable1LiesWithinPhysicalBounds) {
     EXPECT_GT(fs::file_size(p), 1000u) << p;
   }
 
-  // one seed (the runs directly under the set's folder), named by the scenes' packing seed
+  // one seed (scripts/paper.py's seed1/ sub-folder)
   ASSERT_EQ(s.summary["seeds"], nlohmann::json::array({"seed1"}));
   const auto& seed = s.summary["per_seed"]["seed1"];
   const auto& ours = seed["table1"]["ours"];
@@ -140,8 +140,8 @@ TEST(PaperSmoke, SmokeSetRunsAndTable1LiesWithinPhysicalBounds) {
   const fs::path two = s.out.string() + "_seeds";
   fs::remove_all(two);
   fs::create_directories(two);
-  fs::create_directory_symlink(s.out, two / "seed1");
-  fs::create_directory_symlink(s.out, two / "seed2");
+  fs::create_directory_symlink(s.out / "seed1", two / "seed1");
+  fs::create_directory_symlink(s.out / "seed1", two / "seed2");
   const auto plot2 = munsat::testing::run_cli(
       "/usr/bin/python3",
       src + "/scripts/plot_paper.py " + two.string() + " " + (two / "results").string() + " --no-plots");
@@ -150,8 +150,10 @@ TEST(PaperSmoke, SmokeSetRunsAndTable1LiesWithinPhysicalBounds) {
   ASSERT_EQ(summary2["seeds"], nlohmann::json::array({"seed1", "seed2"}));
   auto s1 = summary2["per_seed"]["seed1"];
   EXPECT_EQ(s1, summary2["per_seed"]["seed2"]);
+  auto seed_alone = seed;  // the per-seed record without its set.json (the seed folders have none)
   s1.erase("set");
-  EXPECT_EQ(s1, seed);
+  seed_alone.erase("set");
+  EXPECT_EQ(s1, seed_alone);
   for (const auto& [k, rows] : summary2["over_seeds"]["table1"].items()) {
     for (const auto& [q, e] : rows.items()) {
       if (!e.is_object() || e["n"].get<int>() == 0) continue;

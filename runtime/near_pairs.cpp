@@ -44,16 +44,28 @@ std::int64_t count_near_pairs(const Particles& p, const Mat3& H, double range) {
   for (std::size_t b = 0; b < nbins; ++b) start[b + 1] += start[b];
   std::vector<std::int32_t> fill(start.begin(), start.end() - 1);
   for (std::size_t k = 0; k < n; ++k) order[static_cast<std::size_t>(fill[bin[k]]++)] = static_cast<std::int32_t>(k);
+  // With 3 or more bins per axis and bins at least a cut-off wide, a pair closer than its cut-off
+  // lies in neighbouring bins, and its image is the one the bin offset gives: s_j - s_i, shifted
+  // by one cell where the neighbouring bin wraps around.
   for (std::size_t i = 0; i < n; ++i) {
-    const int b0 = bin_of(s[i], 0), b1 = bin_of(s[i], 1), b2 = bin_of(s[i], 2);
+    const int bi[3] = {bin_of(s[i], 0), bin_of(s[i], 1), bin_of(s[i], 2)};
     for (int d0 = -1; d0 <= 1; ++d0)
       for (int d1 = -1; d1 <= 1; ++d1)
         for (int d2 = -1; d2 <= 1; ++d2) {
-          const std::size_t b = (static_cast<std::size_t>((b0 + d0 + nb[0]) % nb[0]) * nb[1] + (b1 + d1 + nb[1]) % nb[1]) *
-                                    nb[2] + (b2 + d2 + nb[2]) % nb[2];
+          const int off[3] = {d0, d1, d2};
+          int nbin[3];
+          Vec3 shift;
+          for (int d = 0; d < 3; ++d) {
+            const int k = bi[d] + off[d];
+            nbin[d] = k < 0 ? k + nb[d] : (k >= nb[d] ? k - nb[d] : k);
+            shift[d] = k < 0 ? -1.0 : (k >= nb[d] ? 1.0 : 0.0);
+          }
+          const std::size_t b = (static_cast<std::size_t>(nbin[0]) * nb[1] + nbin[1]) * nb[2] + nbin[2];
           for (std::int32_t e = start[b]; e < start[b + 1]; ++e) {
             const std::size_t j = static_cast<std::size_t>(order[static_cast<std::size_t>(e)]);
-            if (j > i) count += close(i, j);
+            if (j <= i) continue;
+            const double lim = (1.0 + range) * (p.r[i] + p.r[j]);
+            count += (H * (s[j] - s[i] + shift)).squaredNorm() < lim * lim;
           }
         }
   }

@@ -61,7 +61,7 @@ std::vector<OutputColumn> make_columns() {
   b.real("coordination_mech", "-", "mechanical coordination: without rattlers (spheres with fewer than 2 contacts)",
          [](const Measure& m) { return m.z_mech; });
   b.real("coordination_near", "-",
-         "2 near pairs / spheres: pairs closer than (1 + output.near_range) (R_i + R_j), touching or not, rattlers included",
+         "2 near pairs / spheres: pairs closer than (1 + output.near_range) (R_i + R_j), touching or not, rattlers included; NaN unless output.near_range is set",
          [](const Measure& m) { return m.z_near; });
   b.add("n_contacts", "-", "contacts (overlapping pairs)", F::integer,
         [](const Measure& m) { return static_cast<double>(m.n_contacts); });

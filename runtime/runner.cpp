@@ -128,7 +128,8 @@ Measure Runner::measure() {
   m.porosity = eng.porosity();
   m.volume = eng.volume();
   eng.coordination(m.z, m.z_mech, m.n_contacts, m.n_rattlers);
-  if (!eng.p.r.empty())
+  m.z_near = std::numeric_limits<double>::quiet_NaN();
+  if (std::isfinite(sc.near_range) && !eng.p.r.empty())
     m.z_near = 2.0 * static_cast<double>(count_near_pairs(eng.p, eng.H, sc.near_range)) / static_cast<double>(eng.p.size());
   m.unbalanced = eng.unbalanced;
   m.kinetic = eng.kinetic_energy();

@@ -82,7 +82,9 @@ struct Scene {
   std::string checkpoint = "checkpoint.bin";
   std::int64_t checkpoint_every = 0;
   double progress_interval = 1.0;
-  double near_range = 0.01;  // coordination_near: pairs closer than (1 + near_range)(R_i + R_j) (-)
+  // coordination_near: pairs closer than (1 + near_range)(R_i + R_j) (-); NaN: not counted (the
+  // column is NaN), as the search costs about a list build per output row
+  double near_range = std::numeric_limits<double>::quiet_NaN();
   // [[stage]]
   std::vector<StageSpec> stages;
   // the TOML text after overrides (stored in checkpoints)

@@ -167,6 +167,11 @@ TEST(RuntimeOutput, CsvHeaderHdf5ColumnsAndRowsAgree) {
     }
     ASSERT_TRUE(h5.count(header[k])) << header[k];
     const double a = std::stod(last[k]), b = h5.at(header[k]);
+    if (std::isnan(b)) {  // a column the scene does not ask for (coordination_near): NaN in both
+      EXPECT_TRUE(std::isnan(a)) << header[k] << ": CSV " << last[k] << ", HDF5 NaN";
+      ++compared;
+      continue;
+    }
     EXPECT_LE(std::abs(a - b), 1e-9 * std::abs(b) + 1e-300) << header[k] << ": CSV " << last[k] << ", HDF5 " << b;
     ++compared;
   }

@@ -19,9 +19,8 @@ std::int64_t count_near_pairs(const Particles& p, const Mat3& H, double range) {
   std::vector<Vec3> s(n);
   for (std::size_t k = 0; k < n; ++k)
     for (int d = 0; d < 3; ++d) s[k][d] = p.s[d][k] - std::floor(p.s[d][k]);
-  const auto close = [&](std::size_t i, std::size_t j) {
-    Vec3 ds = s[j] - s[i];
-    for (int d = 0; d < 3; ++d) ds[d] -= std::round(ds[d]);
+  // pair i, j with reduced separation ds (the image already chosen)
+  const auto near = [&](std::size_t i, std::size_t j, const Vec3& ds) {
     const double lim = (1.0 + range) * (p.r[i] + p.r[j]);
     return (H * ds).squaredNorm() < lim * lim;
   };
@@ -30,7 +29,11 @@ std::int64_t count_near_pairs(const Particles& p, const Mat3& H, double range) {
   std::int64_t count = 0;
   if (std::min({nb[0], nb[1], nb[2]}) < 3) {
     for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t j = i + 1; j < n; ++j) count += close(i, j);
+      for (std::size_t j = i + 1; j < n; ++j) {
+        Vec3 ds = s[j] - s[i];
+        for (int d = 0; d < 3; ++d) ds[d] -= std::round(ds[d]);  // minimum image
+        count += near(i, j, ds);
+      }
     return count;
   }
   const auto bin_of = [&](const Vec3& x, int d) { return std::min(nb[d] - 1, static_cast<int>(x[d] * nb[d])); };
@@ -63,9 +66,7 @@ std::int64_t count_near_pairs(const Particles& p, const Mat3& H, double range) {
           const std::size_t b = (static_cast<std::size_t>(nbin[0]) * nb[1] + nbin[1]) * nb[2] + nbin[2];
           for (std::int32_t e = start[b]; e < start[b + 1]; ++e) {
             const std::size_t j = static_cast<std::size_t>(order[static_cast<std::size_t>(e)]);
-            if (j <= i) continue;
-            const double lim = (1.0 + range) * (p.r[i] + p.r[j]);
-            count += (H * (s[j] - s[i] + shift)).squaredNorm() < lim * lim;
+            if (j > i) count += near(i, j, s[j] - s[i] + shift);
           }
         }
   }

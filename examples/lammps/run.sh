@@ -2,7 +2,8 @@
 # The paper's dense wet packing along the strain path R = 1 of Eq. 6 in LAMMPS:
 #  1. munsat-run prepares the packing of examples/paper/dense.toml at the soft contacts of
 #     in.wet_strain_path (E = 3.5 MPa; random gas, compaction with low friction, friction
-#     restored at 20.6 kPa, wet twin at u_c = 125 kPa held at a total 10 kPa) and exports it;
+#     restored at 20.6 kPa, wet twin at u_c = 125 kPa held at a total 10 kPa, bridges at the
+#     contacts only) and exports it;
 #  2. packing_to_data.py writes it as a LAMMPS data file;
 #  3. lmp_munsat runs in.wet_strain_path on it (`--replicate 3`: the packing tiled 3 x 3 x 3,
 #     27 times the spheres), writing the stress split every output step to stress_split.csv.
@@ -32,7 +33,7 @@ if [ ! -s "$packing" ]; then
   echo "== munsat-run: dense wet packing of $count spheres (examples/paper/dense.toml, stages 0-3)"
   # at the stiffness of in.wet_strain_path (its variable young, 3.5 MPa, with its time step)
   "$build/runtime/munsat-run" "$root/examples/paper/dense.toml" --quiet --set particles.count="$count" --set material.young=3.5e6 \
-    --set "material.table=\"$table\"" --set stage.4.skip=true --set "output.dir=\"$out/prep_$count\"" \
+    --set "material.table=\"$table\"" --set stage.4.skip=true --set stage.3.form_distant=false --set "output.dir=\"$out/prep_$count\"" \
     --export-packing "$packing.tmp"
   mv "$packing.tmp" "$packing"
 fi

@@ -159,6 +159,7 @@ def main():
     kind = "quick" if args.quick else "smoke" if args.smoke else "full"
     args.out = os.path.abspath(args.out or os.path.join(ROOT, "out", "paper" if kind == "full" else f"paper_{kind}"))
     args.results = os.path.abspath(args.results or os.path.join(args.out, "results"))
+    args.build = os.path.abspath(args.build)  # the runs work in their own folders
     args.munsat_run = os.path.join(args.build, "runtime", "munsat-run")
     args.tablegen = os.path.join(args.build, "tablegen", "munsat-tablegen")
     for exe in (args.munsat_run, args.tablegen):

@@ -1,9 +1,14 @@
 #!/usr/bin/env python3
-"""Packs a set of scripts/paper.py runs into one compressed file, from which plot_paper.py
+"""Packs a set of scripts/paper.py runs into compressed files, from which plot_paper.py
 recomputes table1.md, summary.json and the figures alone.
 
-    /usr/bin/python3 scripts/paper_archive.py RUN_DIR ARCHIVE.tar.xz
-    /usr/bin/python3 scripts/plot_paper.py ARCHIVE.tar.xz RESULTS_DIR
+    /usr/bin/python3 scripts/paper_archive.py RUN_DIR ARCHIVE.tar.xz   # one file
+    /usr/bin/python3 scripts/paper_archive.py RUN_DIR PARTS_DIR        # one file per seed and packing
+    /usr/bin/python3 scripts/plot_paper.py ARCHIVE.tar.xz RESULTS_DIR  # (or PARTS_DIR)
+
+An ARCHIVE ending in .tar.xz is one file. Any other name is a folder that gets one file per seed
+and packing, PARTS_DIR/seedN_PACKING.tar.xz (runs dense_* or loose_*), each holding the set's
+set.json too: the parts of a set unpacked into one folder are the set.
 
 Kept: RUN_DIR/set.json and, for every finished run (one with done.json), its done.json and
 timeseries.csv; not the checkpoints, logs or frames. A set with one sub-folder per seed
@@ -40,13 +45,23 @@ def members(run_dir):
     return names
 
 
-def main():
-    if len(sys.argv) != 3:
-        sys.exit(__doc__)
-    run_dir, out = sys.argv[1], sys.argv[2]
-    names = members(run_dir)
-    if not any(n.endswith("done.json") for n in names):
-        sys.exit(f"paper_archive: no finished runs (done.json) under {run_dir}")
+def parts(names):
+    """{part name: members}: the runs split by seed and packing (a run's name up to its first "_"),
+    as seedN_PACKING (PACKING for a set without seed folders); the set's set.json, and a seed's
+    own, go into every part of theirs."""
+    runs, shared = {}, {}  # (seed folder or "", packing) -> members; seed folder or "" -> set.json files
+    for n in names:
+        p = n.split("/")
+        seed = p[0] if len(p) == 3 or (len(p) == 2 and p[1] == "set.json") else ""
+        if p[-1] == "set.json":
+            shared.setdefault(seed, []).append(n)
+        else:
+            runs.setdefault((seed, p[-2].split("_", 1)[0]), []).append(n)
+    return {"_".join(x for x in key if x): shared.get("", []) + (shared.get(key[0], []) if key[0] else []) + m
+            for key, m in runs.items()}
+
+
+def pack(run_dir, names, out):
     tmp = out + ".tmp"
     with tarfile.open(tmp, "w:xz", preset=9, format=tarfile.PAX_FORMAT) as tar:
         for n in names:
@@ -58,6 +73,24 @@ def main():
     os.replace(tmp, out)
     print(f"paper_archive: {len(names)} files of {sum(n.endswith('done.json') for n in names)} runs -> {out} "
           f"({os.path.getsize(out) / 1e6:.1f} MB)")
+
+
+def main():
+    if len(sys.argv) != 3:
+        sys.exit(__doc__)
+    run_dir, out = sys.argv[1], sys.argv[2]
+    names = members(run_dir)
+    if not any(n.endswith("done.json") for n in names):
+        sys.exit(f"paper_archive: no finished runs (done.json) under {run_dir}")
+    if out.endswith(".tar.xz"):
+        pack(run_dir, names, out)
+        return
+    os.makedirs(out, exist_ok=True)
+    stale = [f for f in os.listdir(out) if f.endswith(".tar.xz")]
+    if stale:
+        sys.exit(f"paper_archive: {out} already holds {', '.join(sorted(stale))}: give an empty folder")
+    for key, part in sorted(parts(names).items()):
+        pack(run_dir, part, os.path.join(out, key + ".tar.xz"))
 
 
 if __name__ == "__main__":

@@ -4,7 +4,8 @@
 Usage: /usr/bin/python3 scripts/plot_paper.py RUN_DIR RESULTS_DIR [--no-plots]
 RUN_DIR is a set of scripts/paper.py: either one seed (the run folders dense_dry_R0, ... directly
 under it) or one sub-folder per seed (RUN_DIR/seed1, RUN_DIR/seed2, ..., each holding the run
-folders), or such a set packed by scripts/paper_archive.py (the results need nothing else).
+folders), or such a set packed by scripts/paper_archive.py, in one file or a folder of its parts
+(the results need nothing else).
 
 Writes RESULTS_DIR/table1.md (the paper's Table 1 beside ours over the seeds, and every ratio the
 README quotes: mean +- standard deviation over the seeds and each seed's value), RESULTS_DIR/summary.json
@@ -120,9 +121,21 @@ def command_seed(runs):
     return seeds.pop() if len(seeds) == 1 else None
 
 
+def packed_parts(path):
+    """The files of a set packed by scripts/paper_archive.py: [path] for one file, the folder's
+    *.tar.xz for a folder of parts (one holding no run folders of its own), else []."""
+    if os.path.isfile(path):
+        return [path]
+    if os.path.isdir(path) and not glob.glob(os.path.join(path, "*", "done.json")) and \
+            seed_dirs(path)[0][0] is None:
+        return sorted(glob.glob(os.path.join(path, "*.tar.xz")))
+    return []
+
+
 def unpack(archive, into):
     """A set packed by scripts/paper_archive.py, unpacked into the folder `into`: regular files only,
-    relative paths without '..', at most seedN/run/file deep (anything else refused)."""
+    relative paths without '..', at most seedN/run/file deep (anything else refused). Parts of one
+    set unpack into one folder; a file two parts hold must be the same bytes in both."""
     try:
         with tarfile.open(archive) as tar:
             for m in tar.getmembers():
@@ -132,8 +145,16 @@ def unpack(archive, into):
                     sys.exit(f"plot_paper: {archive}: unexpected member {m.name!r} (not a packed paper set)")
                 dest = os.path.join(into, *parts)
                 os.makedirs(os.path.dirname(dest), exist_ok=True)
-                with tar.extractfile(m) as src, open(dest, "wb") as f:
-                    f.write(src.read())
+                with tar.extractfile(m) as src:
+                    data = src.read()
+                if os.path.exists(dest):
+                    with open(dest, "rb") as f:
+                        if f.read() != data:
+                            sys.exit(f"plot_paper: {archive}: {m.name} differs from the one another part holds "
+                                     "(parts of different sets?)")
+                    continue
+                with open(dest, "wb") as f:
+                    f.write(data)
     except (tarfile.TarError, EOFError, OSError) as e:
         sys.exit(f"plot_paper: {archive}: not a readable packed paper set ({e})")
 
@@ -804,9 +825,11 @@ def main():
     if len(sys.argv) < 3:
         sys.exit(__doc__)
     run_dir, res_dir = sys.argv[1], sys.argv[2]
-    if os.path.isfile(run_dir):  # a packed set (scripts/paper_archive.py)
+    packed = packed_parts(run_dir)  # a packed set (scripts/paper_archive.py): one file or a folder of parts
+    if packed:
         unpacked = tempfile.TemporaryDirectory(prefix="munsat_paper_")
-        unpack(run_dir, unpacked.name)
+        for part in packed:
+            unpack(part, unpacked.name)
         run_dir = unpacked.name
     plots = "--no-plots" not in sys.argv[3:]
     os.makedirs(res_dir, exist_ok=True)

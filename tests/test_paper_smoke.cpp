@@ -119,10 +119,22 @@ TEST(PaperSmoke, SmokeSetRunsAndTable1LiesWithinPhysicalBounds) {
                                                                        " " + (s.out / "from_archive").string() +
                                                                        " --no-plots");
   ASSERT_EQ(replot.exit_status, 0) << replot.out << replot.err;
+  // ... and so do its parts, one file per seed and packing, unpacked together
+  const fs::path parts = s.out / "parts";
+  const auto pack_parts = munsat::testing::run_cli(
+      "/usr/bin/python3", src + "/scripts/paper_archive.py " + s.out.string() + " " + parts.string());
+  ASSERT_EQ(pack_parts.exit_status, 0) << pack_parts.out << pack_parts.err;
+  EXPECT_TRUE(fs::is_regular_file(parts / "seed1_dense.tar.xz"));
+  EXPECT_TRUE(fs::is_regular_file(parts / "seed1_loose.tar.xz"));
+  const auto replot_parts = munsat::testing::run_cli(
+      "/usr/bin/python3",
+      src + "/scripts/plot_paper.py " + parts.string() + " " + (s.out / "from_parts").string() + " --no-plots");
+  ASSERT_EQ(replot_parts.exit_status, 0) << replot_parts.out << replot_parts.err;
   for (const char* f : {"table1.md", "summary.json"}) {
     const std::string direct = munsat::testing::slurp(s.out / "results" / f);
     EXPECT_FALSE(direct.empty()) << f;
     EXPECT_EQ(direct, munsat::testing::slurp(s.out / "from_archive" / f)) << f;
+    EXPECT_EQ(direct, munsat::testing::slurp(s.out / "from_parts" / f)) << f;
   }
   // over one seed: the mean is the seed's value, no standard deviation
   const auto& t1 = s.summary["over_seeds"]["table1"];

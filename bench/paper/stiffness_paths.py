@@ -27,7 +27,7 @@ import tempfile
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
 from plot_paper import (PAPER, PATH_STAGE, PREP_STAGE, STRAINS, at_strain, fmt_stat, last_row,  # noqa: E402
-                        load_runs, seed_dirs, select, triaxial, unpack)
+                        load_runs, packed_parts, seed_dirs, select, triaxial, unpack)
 
 
 def converged_limit(k):
@@ -99,9 +99,11 @@ def main():
         e, d = s.split("=", 1)
         folders = []
         for x in d.split(","):
-            if os.path.isfile(x):  # a set packed by scripts/paper_archive.py
+            packed = packed_parts(x)  # a set packed by scripts/paper_archive.py (one file or a folder of parts)
+            if packed:
                 unpacked.append(tempfile.TemporaryDirectory(prefix="munsat_stiffness_"))
-                unpack(x, unpacked[-1].name)
+                for part in packed:
+                    unpack(part, unpacked[-1].name)
                 x = unpacked[-1].name
             folders += [folder for _, folder in seed_dirs(x)]
         levels.append((float(e), folders))

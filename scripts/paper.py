@@ -152,6 +152,9 @@ def main():
                                     "(default: 1,2,3,4 for the full set, 1 otherwise)")
     ap.add_argument("--rate-check", action="store_true",
                     help="also run the first seed's 16 paths at half the strain rate (rate_check.png)")
+    ap.add_argument("--tests", metavar="NAME[,NAME...]",
+                    help="only these tests of each seed (e.g. loose_dry_triaxial,loose_wet_R1) and the preparations "
+                         "they branch from: a partial set, not plotted (compare it with bench/paper/stiffness_paths.py)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="a scene setting for every run, after the run's own (munsat-run --set; repeatable), "
                          "e.g. material.young=35e6 or stage.0.seed=2")
@@ -181,8 +184,17 @@ def main():
             sys.exit(f"paper: --seeds {args.seeds}: comma-separated integers >= 0, e.g. 1,2,3,4")
         if not seeds or min(seeds) < 0 or len(set(seeds)) != len(seeds):
             sys.exit(f"paper: --seeds {args.seeds}: distinct integers >= 0, e.g. 1,2,3,4")
-    ensure_table(args)
     preps, tests = run_list(kind, packings, seeds, args.rate_check)
+    if args.tests is not None:
+        wanted = [x for x in args.tests.split(",") if x]
+        names = sorted({os.path.basename(t["name"]) for t in tests})
+        unknown = [x for x in wanted if x not in names]
+        if not wanted or unknown:
+            sys.exit(f"paper: --tests {args.tests!r}: " + (f"{', '.join(unknown)}: not a test of this set" if unknown
+                                                          else "name at least one test") + f"; allowed: {', '.join(names)}")
+        tests = [t for t in tests if os.path.basename(t["name"]) in wanted]
+        preps = [p for p in preps if any(t["prep"] == p["name"] for t in tests)]
+    ensure_table(args)
     count = SETS[kind]["count"]
     total = len(preps) + len(tests)
     os.makedirs(args.out, exist_ok=True)
@@ -206,11 +218,17 @@ def main():
                       + (f"   ETA {el / finished * left:5.0f} s" if left and how != "skipped (done)" else ""),
                       flush=True)
     wall = time.time() - t0
+    record = dict(kind=kind, runs=len(tests), preparations=len(preps), seeds=list(seeds), particles=count, jobs=args.jobs,
+                  sets=args.set, wall_s=wall, run_wall_sum_s=cpu,
+                  started=time.strftime("%Y-%m-%d %H:%M:%S", time.gmtime(t0)) + " UTC")
+    if args.tests is not None:
+        record["tests"] = args.tests
     with open(os.path.join(args.out, "set.json"), "w") as f:
-        json.dump(dict(kind=kind, runs=len(tests), preparations=len(preps), seeds=list(seeds), particles=count, jobs=args.jobs, sets=args.set, wall_s=wall,
-                       run_wall_sum_s=cpu,
-                       started=time.strftime("%Y-%m-%d %H:%M:%S", time.gmtime(t0)) + " UTC"), f, indent=1)
+        json.dump(record, f, indent=1)
     print(f"paper: all {total} runs done, wall {wall:.0f} s (sum over runs {cpu:.0f} s)", flush=True)
+    if args.tests is not None:
+        print("paper: a partial set (--tests): not plotted", flush=True)
+        return
     cmd = [sys.executable, os.path.join(ROOT, "scripts", "plot_paper.py"), args.out, args.results]
     if args.no_plots:
         cmd.append("--no-plots")

@@ -7,7 +7,8 @@ only in material.young, side by side.
 
 Each argument is E (Pa) = the run directories (comma-separated, one per seed) of
 `scripts/paper.py --quick --set material.young=E [--set stage.0.seed=N]`, or a set folder with one
-sub-folder per seed (DIR/seed1, DIR/seed2, ...: each one seed).
+sub-folder per seed (DIR/seed1, DIR/seed2, ...: each one seed). A set may hold only some runs of
+a sample (for instance its triaxial test alone): the quantities compared are those every set has.
 Writes OUT.md (tables) and OUT.png (chart). The stiffness level is kappa = k_n / (p d) with
 k_n = 2 E R1 R2 / (R1 + R2) = E R for two spheres of the mean radius R and d = 2 R: kappa = E / (2 p),
 given at the sample's initial p and at the largest p_cont of its paths. Quantities:
@@ -53,7 +54,10 @@ def quantities(run_dir, E):
     q = {}
     for packing in ("dense", "loose"):
         for state in ("dry", "wet"):
-            end = last_row(series[f"{packing}_{state}_R1"], PREP_STAGE[state])
+            sample = next((n for n in (f"{packing}_{state}_R1", f"{packing}_{state}_triaxial") if n in series), None)
+            if sample is None:  # a set without this sample
+                continue
+            end = last_row(series[sample], PREP_STAGE[state])
             q[f"{packing} {state}: porosity"] = end["porosity"]
             q[f"{packing} {state}: coordination"] = end["coordination"]
             q[f"{packing} {state}: coordination without rattlers"] = end["coordination_mech"]
@@ -61,8 +65,10 @@ def quantities(run_dir, E):
                 q[f"{packing} {state}: coordination within 1.01 (R1 + R2)"] = end["coordination_near"]
             if state == "wet":
                 q[f"{packing} wet: S_r (%)"] = 100.0 * end["S_r"]
-            q[f"{packing} {state}: kappa at p0"] = young[f"{packing}_{state}_R1"] / (2.0 * end["p_cont_Pa"])
+            q[f"{packing} {state}: kappa at p0"] = young[sample] / (2.0 * end["p_cont_Pa"])
         for R in ("1", "5"):
+            if f"{packing}_wet_R{R}" not in series:
+                continue
             c = series[f"{packing}_wet_R{R}"]
             for x in STRAINS:
                 q[f"{packing} R{R}: q_cap/p_cap at {x:.0%}"] = at_strain(c, x, "q_cap_eq4_Pa") / at_strain(c, x, "p_cap_eq4_Pa")
@@ -70,6 +76,8 @@ def quantities(run_dir, E):
     for packing in ("dense",):
         p0 = PAPER[(packing, "dry")]["p_kPa"] * 1e3
         for R in ("0", "5"):
+            if f"{packing}_dry_R{R}" not in series or f"{packing}_wet_R{R}" not in series:
+                continue
             dry, wet = series[f"{packing}_dry_R{R}"], series[f"{packing}_wet_R{R}"]
             for x in STRAINS:
                 for k in ("q_cont_Pa", "p_cont_Pa"):
@@ -109,7 +117,9 @@ def main():
         levels.append((float(e), folders))
     levels.sort()
     res = [[quantities(d, E) for d in dirs] for E, dirs in levels]  # [level][seed] -> {key: value}
-    keys = list(res[0][0])
+    # the quantities every set has (all of them for complete sets; a partial set, e.g. a few runs
+    # at 4000 spheres, is compared on what it holds)
+    keys = [k for k in res[0][0] if all(k in r for level in res for r in level)]
 
     def values(i, k):
         return [r.get(k, float("nan")) for r in res[i]]

@@ -128,9 +128,13 @@ def main():
         v = [x for x in values(i, k) if x == x]
         return statistics.mean(v) if v else float("nan")
 
+    def std_error(i, k):  # of the mean over the seeds
+        v = [x for x in values(i, k) if x == x]
+        return statistics.stdev(v) / len(v) ** 0.5 if len(v) > 1 else float("nan")
+
     head = "| quantity | " + " | ".join(f"E = {E:.3g} Pa ({len(d)} seeds)" for E, d in levels) + " | " + \
         " | ".join(f"change {levels[i][0]:.2g} -> {levels[i + 1][0]:.2g}" for i in range(len(levels) - 1)) + \
-        " | converged (last change) |"
+        " | standard error of the last change | converged (last change) |"
     lines = [
         "# The paper set against the contact stiffness", "",
         f"Written {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC by `bench/paper/stiffness_paths.py`"
@@ -138,8 +142,11 @@ def main():
         "",
         "Values: mean +- standard deviation over the seeds (every seed's value in the second table). Change:",
         "of the means; relative for stresses and their ratios, absolute for porosity, coordination and",
-        "the dry/wet differences.", "",
-        head, "|" + "---|" * (2 * len(levels) + 1)]
+        "the dry/wet differences. Standard error of the last change: sqrt(se0^2 + se1^2) of the two means'",
+        "standard errors over the seeds (the sampling error; in the change's units). A change above the",
+        "limit that is within two of its standard errors is marked \"NO (within 2 SE)\": the seeds cannot",
+        "tell it from 0 at this sample size, nor show it below the limit.", "",
+        head, "|" + "---|" * (2 * len(levels) + 2)]
     verdicts = []
     for k in keys:
         limit = converged_limit(k)
@@ -149,6 +156,8 @@ def main():
             a0, a1 = mean(i, k), mean(i + 1, k)
             ch.append(f"{a1 - a0:+.4f}" if absolute else (f"{(a1 - a0) / abs(a0):+.1%}" if a0 else "n/a"))
         a0, a1 = mean(len(levels) - 2, k), mean(len(levels) - 1, k)
+        se = (std_error(len(levels) - 2, k) ** 2 + std_error(len(levels) - 1, k) ** 2) ** 0.5
+        se_text = (f"{se:.4f}" if absolute else (f"{se / abs(a0):.1%}" if a0 else "n/a")) if se == se else "n/a"
         if "kappa" in k or "largest p_cont" in k or "/p0" in k:
             # the stiffness level itself and the stress that grows with it; and wet - dry of MPa
             # stresses over the initial 20 kPa (the agreement is measured over the dry p_cont)
@@ -157,13 +166,16 @@ def main():
             ok = "n/a"
         else:
             ok = "yes" if (abs(a1 - a0) < limit if absolute else abs(a1 - a0) < 0.05 * abs(a0)) else "NO"
+            if ok == "NO" and abs(a1 - a0) < 2.0 * se:
+                ok = "NO (within 2 SE)"
         if ok != "-":
             verdicts.append(ok)
         lines.append(f"| {k} | " + " | ".join(fmt_stat(values(i, k)) for i in range(len(levels))) + " | "
-                     + " | ".join(ch) + f" | {ok} |")
+                     + " | ".join(ch) + f" | {se_text} | {ok} |")
     lines += ["", f"Converged between the two stiffest levels (change below 5 % relative; 0.005 in porosity, 0.1 in "
               f"coordination, 0.1 point in S_r, 0.05 in a dry/wet difference over p_cont): {verdicts.count('yes')} "
-              f"of {len(verdicts)} quantities yes, {verdicts.count('NO')} NO, {verdicts.count('n/a')} n/a "
+              f"of {len(verdicts)} quantities yes, {verdicts.count('NO')} NO, {verdicts.count('NO (within 2 SE)')} NO within 2 "
+              f"standard errors, {verdicts.count('n/a')} n/a "
               f"(a path that ends before the strain, or a mean of 0)."]
     lines += ["", "## Every seed", "", "| quantity | E (Pa) | seeds, in the order of the directories |", "|---|---|---|"]
     for k in keys:

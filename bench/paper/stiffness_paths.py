@@ -200,6 +200,7 @@ def main():
               ("Bishop / Eq. 4 p_cap", [k for k in keys if "Bishop" in k]),
               ("dry/wet difference / dry p_cont, dense contractant", [k for k in keys if "/p_cont dry" in k]),
               ("kappa = E / (2 p) at the largest p_cont", [k for k in keys if k.endswith("kappa at largest p_cont")])]
+    groups = [(title, ks) for title, ks in groups if ks]  # a partial set has no panel for what it lacks
     fig, axs = plt.subplots(3, 3, figsize=(15, 12))
     for ax, (title, ks) in zip(axs.flat, groups):
         for k in ks:

@@ -8,7 +8,8 @@ recomputes table1.md, summary.json and the figures alone.
 
 An ARCHIVE ending in .tar.xz is one file. Any other name is a folder that gets one file per seed
 and packing, PARTS_DIR/seedN_PACKING.tar.xz (runs dense_* or loose_*), each holding the set's
-set.json too: the parts of a set unpacked into one folder are the set.
+set.json too: the parts of a set unpacked into one folder are the set. The folder must be new or
+empty; its parts are written into PARTS_DIR.tmp, renamed to PARTS_DIR once all are complete.
 
 Kept: RUN_DIR/set.json and, for every finished run (one with done.json), its done.json and
 timeseries.csv; not the checkpoints, logs or frames. A set with one sub-folder per seed
@@ -18,6 +19,7 @@ written as ARCHIVE.tmp and renamed when complete.
 """
 import io
 import os
+import shutil
 import sys
 import tarfile
 
@@ -85,12 +87,16 @@ def main():
     if out.endswith(".tar.xz"):
         pack(run_dir, names, out)
         return
-    os.makedirs(out, exist_ok=True)
-    stale = [f for f in os.listdir(out) if f.endswith(".tar.xz")]
-    if stale:
-        sys.exit(f"paper_archive: {out} already holds {', '.join(sorted(stale))}: give an empty folder")
+    if os.path.isdir(out) and os.listdir(out):
+        sys.exit(f"paper_archive: {out} is not empty: give a new or an empty folder")
+    tmp = out.rstrip("/") + ".tmp"  # the parts are written there and the folder renamed when all are
+    shutil.rmtree(tmp, ignore_errors=True)
+    os.makedirs(tmp)
     for key, part in sorted(parts(names).items()):
-        pack(run_dir, part, os.path.join(out, key + ".tar.xz"))
+        pack(run_dir, part, os.path.join(tmp, key + ".tar.xz"))
+    if os.path.isdir(out):
+        os.rmdir(out)
+    os.replace(tmp, out)
 
 
 if __name__ == "__main__":

@@ -132,6 +132,18 @@ def packed_parts(path):
     return []
 
 
+def unpacked_set(path, prefix):
+    """A set packed by scripts/paper_archive.py (one file or a folder of parts), unpacked into a
+    temporary folder (returned; it lives as long as the object), or None when `path` is not packed."""
+    packed = packed_parts(path)
+    if not packed:
+        return None
+    folder = tempfile.TemporaryDirectory(prefix=prefix)
+    for part in packed:
+        unpack(part, folder.name)
+    return folder
+
+
 def unpack(archive, into):
     """A set packed by scripts/paper_archive.py, unpacked into the folder `into`: regular files only,
     relative paths without '..', at most seedN/run/file deep (anything else refused). Parts of one
@@ -825,11 +837,8 @@ def main():
     if len(sys.argv) < 3:
         sys.exit(__doc__)
     run_dir, res_dir = sys.argv[1], sys.argv[2]
-    packed = packed_parts(run_dir)  # a packed set (scripts/paper_archive.py): one file or a folder of parts
-    if packed:
-        unpacked = tempfile.TemporaryDirectory(prefix="munsat_paper_")
-        for part in packed:
-            unpack(part, unpacked.name)
+    unpacked = unpacked_set(run_dir, "munsat_paper_")  # a packed set: one file or a folder of parts
+    if unpacked:
         run_dir = unpacked.name
     plots = "--no-plots" not in sys.argv[3:]
     os.makedirs(res_dir, exist_ok=True)

@@ -24,11 +24,10 @@ import datetime
 import os
 import statistics
 import sys
-import tempfile
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
 from plot_paper import (PAPER, PATH_STAGE, PREP_STAGE, STRAINS, at_strain, fmt_stat, last_row,  # noqa: E402
-                        load_runs, packed_parts, seed_dirs, select, triaxial, unpack)
+                        load_runs, seed_dirs, select, triaxial, unpacked_set)
 
 
 def converged_limit(k):
@@ -107,12 +106,10 @@ def main():
         e, d = s.split("=", 1)
         folders = []
         for x in d.split(","):
-            packed = packed_parts(x)  # a set packed by scripts/paper_archive.py (one file or a folder of parts)
+            packed = unpacked_set(x, "munsat_stiffness_")  # a set packed by scripts/paper_archive.py
             if packed:
-                unpacked.append(tempfile.TemporaryDirectory(prefix="munsat_stiffness_"))
-                for part in packed:
-                    unpack(part, unpacked[-1].name)
-                x = unpacked[-1].name
+                unpacked.append(packed)
+                x = packed.name
             folders += [folder for _, folder in seed_dirs(x)]
         levels.append((float(e), folders))
     levels.sort()

@@ -126,6 +126,12 @@ TEST(PaperSmoke, SmokeSetRunsAndTable1LiesWithinPhysicalBounds) {
   ASSERT_EQ(pack_parts.exit_status, 0) << pack_parts.out << pack_parts.err;
   EXPECT_TRUE(fs::is_regular_file(parts / "seed1_dense.tar.xz"));
   EXPECT_TRUE(fs::is_regular_file(parts / "seed1_loose.tar.xz"));
+  // a folder that already holds parts is refused, naming it, and left as it was
+  const auto repack = munsat::testing::run_cli(
+      "/usr/bin/python3", src + "/scripts/paper_archive.py " + s.out.string() + " " + parts.string());
+  EXPECT_NE(repack.exit_status, 0);
+  EXPECT_NE(repack.err.find(parts.string()), std::string::npos) << repack.err;
+  EXPECT_TRUE(fs::is_regular_file(parts / "seed1_dense.tar.xz"));
   const auto replot_parts = munsat::testing::run_cli(
       "/usr/bin/python3",
       src + "/scripts/plot_paper.py " + parts.string() + " " + (s.out / "from_parts").string() + " --no-plots");
@@ -207,6 +213,13 @@ TEST(PaperSmoke, BadArgumentsAreRejected) {
                                                                     "/scripts/paper.py --smoke --build /nonexistent");
   EXPECT_NE(r2.exit_status, 0);
   EXPECT_NE(r2.err.find("/nonexistent"), std::string::npos) << r2.err;
+  // an unknown test name: refused before anything runs, naming it and the allowed names
+  const auto r4 = munsat::testing::run_cli("/usr/bin/python3", std::string(MUNSAT_SOURCE_DIR) +
+                                                                    "/scripts/paper.py --smoke --tests loose_dry_R7 --build " +
+                                                                    MUNSAT_BINARY_DIR);
+  EXPECT_NE(r4.exit_status, 0);
+  EXPECT_NE(r4.err.find("loose_dry_R7"), std::string::npos) << r4.err;
+  EXPECT_NE(r4.err.find("loose_dry_triaxial"), std::string::npos) << r4.err;
   // a file that is not a packed set: a message naming it, a non-zero exit, no traceback
   const fs::path bad = fs::temp_directory_path() / ("munsat_test_paper_bad_" + std::to_string(getpid()) + ".tar.xz");
   std::ofstream(bad) << "not an archive";

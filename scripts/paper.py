@@ -34,11 +34,12 @@ from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # size of each set: spheres per sample, seeds (one sample of each packing per seed), ||eps||
-# target of the paths, base strain rate (1/s), triaxial eps1 target
+# target of the paths, base strain rate (1/s), triaxial eps1 target per packing (the dense test
+# past its peak, the loose one far enough to settle at its critical state)
 SETS = {
-    "full": dict(count=4000, seeds=(1, 2, 3, 4), target=0.10, rate=20.0, triaxial_eps1=0.25),
-    "quick": dict(count=1000, seeds=(1,), target=0.10, rate=20.0, triaxial_eps1=0.25),
-    "smoke": dict(count=300, seeds=(1,), target=0.01, rate=20.0, triaxial_eps1=0.03),
+    "full": dict(count=4000, seeds=(1, 2, 3, 4), target=0.10, rate=20.0, triaxial_eps1=dict(dense=0.25, loose=0.40)),
+    "quick": dict(count=1000, seeds=(1,), target=0.10, rate=20.0, triaxial_eps1=dict(dense=0.25, loose=0.40)),
+    "smoke": dict(count=300, seeds=(1,), target=0.01, rate=20.0, triaxial_eps1=dict(dense=0.03, loose=0.03)),
 }
 PACKINGS = {"dense": 20.6e3, "loose": 17.3e3}  # Table 1: dry p (Pa)
 PATHS_R = (0.0, 0.2, 1.0, 5.0)
@@ -68,7 +69,7 @@ def run_list(kind, packings=tuple(PACKINGS), seeds=None, rate_check=False):
                                           packing=packing, state=state, R=R, rate=rate, kind="path", seed=seed))
                 if state == "dry":
                     sets = ["stage.4.skip=true", "stage.5.skip=false", f"stage.5.rate={cfg['rate']!r}",
-                            f"stage.5.lateral_stress={PACKINGS[packing]!r}", f"stage.5.target_eps1={cfg['triaxial_eps1']!r}"]
+                            f"stage.5.lateral_stress={PACKINGS[packing]!r}", f"stage.5.target_eps1={cfg['triaxial_eps1'][packing]!r}"]
                     tests.append(dict(name=f"{sd}/{packing}_dry_triaxial", prep=prep, sets=sets, packing=packing,
                                       state="dry", R=None, rate=cfg["rate"], kind="triaxial", seed=seed))
     return preps, tests

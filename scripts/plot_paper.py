@@ -45,6 +45,7 @@ STRAINS = (0.02, 0.05, 0.10)  # the ||eps|| at which the path ratios are quoted
 WET_P_TARGET = 10e3  # the wet samples' total p (Table 1)
 START_WINDOW, DROP_FRACTION = 0.01, 0.25  # a "drop at the start": p_cont < p0/4 within ||eps|| <= 1 %
 PEAK_DROP, PLATEAU_WINDOW, PLATEAU_CHANGE = 0.03, 0.03, 0.02  # triaxial: true peak, plateau tests
+STRAIN_WINDOW = 0.05  # triaxial: q/p and eps_v averaged over consecutive windows of eps1 this wide
 SEED_DIR = re.compile(r"seed(\d+)")
 
 
@@ -294,8 +295,23 @@ def triaxial(runs):
             end_q_over_p=end, eps1_end=pts[-1][0], true_peak=bool(k < len(ratios) - 1 and end <= (1 - PEAK_DROP) * peak),
             end_below_peak=1 - end / peak, plateau_q_over_p=plateau, plateau_range_rel=rng,
             plateau_change_rel=change, is_plateau=bool(abs(change) < PLATEAU_CHANGE), plateau_deps_v_deps1=dilatancy,
+            windows=strain_windows(pts, vol),
             lateral_stress_kPa=s["s22_Pa"][0] / 1e3)
     return mc
+
+
+def strain_windows(pts, vol):
+    """Mean q/p and eps_v over consecutive eps1 windows [k w, (k + 1) w) that the test covers whole."""
+    out = []
+    k = 0
+    while (k + 1) * STRAIN_WINDOW <= pts[-1][0] + 1e-9:
+        lo, hi = k * STRAIN_WINDOW, (k + 1) * STRAIN_WINDOW
+        q = [x for e, x in pts if lo <= e < hi]
+        v = [x for e, x in vol if lo <= e < hi]
+        if q and v:
+            out.append(dict(eps1_from=round(lo, 6), eps1_to=round(hi, 6), q_over_p=statistics.mean(q), eps_v=statistics.mean(v)))
+        k += 1
+    return out
 
 
 def mc_bound(runs, mc):
@@ -707,6 +723,22 @@ def markdown(summary):
                      f"{cells(t['plateau_range_rel'], [], '.1f', 100.0)[0]} | {sum(1 for v in t['is_plateau'].values() if v)} of "
                      f"{len(labels)} | {cells(t['plateau_deps_v_deps1'], [], '+.3f')[0]} | "
                      f"{cells(t['M_compression'], [], '.3f')[0]} | {cells(t['phi_deg'], [], '.1f')[0]} |")
+
+    for packing in agg["triaxial"]:
+        ws = {label: get(per[label], "mohr_coulomb", packing, "windows") or [] for label in labels}
+        spans = sorted({(w["eps1_from"], w["eps1_to"]) for v in ws.values() for w in v})
+        if not spans:
+            continue
+        lines += ["", f"{packing.capitalize()} triaxial tests, q/p and eps_v (compression positive) averaged over "
+                  f"eps1 windows of {100 * STRAIN_WINDOW:g} % (mean +- sd over the seeds with the whole window):", "",
+                  "| eps1 (%) | q/p | eps_v | seeds |", "|---|---|---|---|"]
+        for lo, hi in spans:
+            got = [w for v in ws.values() for w in v if (w["eps1_from"], w["eps1_to"]) == (lo, hi)]
+            q = [w["q_over_p"] for w in got]
+            v = [w["eps_v"] for w in got]
+            sd = (lambda xs, f: f" +- {format(statistics.stdev(xs), f)}" if len(xs) > 1 else "")
+            lines.append(f"| {100 * lo:g}-{100 * hi:g} | {statistics.mean(q):.3f}{sd(q, '.3f')} | "
+                         f"{statistics.mean(v):.4f}{sd(v, '.4f')} | {len(got)} |")
 
     lines += ["", "## Paths against the Mohr-Coulomb lines", "",
               "The largest q_cont/p_cont along the path (where p_cont >= a tenth of the sample's initial p_cont)",

@@ -116,11 +116,11 @@ def table(path):
               f"| {ms(g('z_thornton'), '.3f')} | {ms(g('z_within_1_01'), '.3f')} | {statistics.mean(g('overlap_mean')):.2e} "
               f"| {rs[0]['dt_s'] * 1e9:.1f} | {ms(g('steps'), '.0f')} | {ms(g('wall_s'), '.1f')} |")
     print()
-    print("| run | porosity | coordination | coordination_mech | rattlers | steps | wall (s) |")
-    print("|---|---|---|---|---|---|---|")
+    print("| run | porosity | coordination | coordination_mech | within 1.01 | rattlers | steps | wall (s) |")
+    print("|---|---|---|---|---|---|---|---|")
     for r in sorted(runs, key=lambda r: (r["packing"], r["kappa"], r["friction_deg"], r.get("variant", "scene"), r["seed"])):
         print(f"| {r['name']} | {r['porosity']:.4f} | {r['coordination']:.3f} | {r['coordination_mech']:.3f} "
-              f"| {r['n_rattlers']} | {r['steps']} | {r['wall_s']:.1f} |")
+              f"| {r['z_within_1_01']:.3f} | {r['n_rattlers']} | {r['steps']} | {r['wall_s']:.1f} |")
 
 
 def main():

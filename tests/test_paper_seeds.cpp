@@ -108,6 +108,21 @@ TEST(PaperSeeds, SyntheticSetOverSeedsGivesTheClosedFormNumbers) {
     EXPECT_NEAR(mc["loose"]["plateau_q_over_p"].get<double>(), 0.6, 1e-12) << seed;
     EXPECT_NEAR(mc["loose"]["M_compression"].get<double>(), 0.6, 1e-12) << seed;  // the line from the plateau
     EXPECT_NEAR(mc["loose"]["phi_deg"].get<double>(), phi_deg(0.6), 1e-9) << seed;
+    // volumetric strain over the last 3 %: dense eps_v = -0.2 eps1 (slope -0.2), loose constant;
+    // 5 % windows of eps1 over the 15 % test: 0-5, 5-10, 10-15 %, the loose one at q/p 0.6 and
+    // eps_v 0.024 in the last (every row there past 8 %)
+    EXPECT_NEAR(mc["dense"]["plateau_deps_v_deps1"].get<double>(), -0.2, 1e-9) << seed;
+    EXPECT_NEAR(mc["loose"]["plateau_deps_v_deps1"].get<double>(), 0.0, 1e-12) << seed;
+    for (const char* packing : {"dense", "loose"}) {
+      const auto& w = mc[packing]["windows"];
+      ASSERT_EQ(w.size(), 3u) << seed << " " << packing;
+      for (int j = 0; j < 3; ++j) {
+        EXPECT_NEAR(w[j]["eps1_from"].get<double>(), 0.05 * j, 1e-12) << seed << " " << packing;
+        EXPECT_NEAR(w[j]["eps1_to"].get<double>(), 0.05 * (j + 1), 1e-12) << seed << " " << packing;
+      }
+    }
+    EXPECT_NEAR(mc["loose"]["windows"][2]["q_over_p"].get<double>(), 0.6, 1e-12) << seed;
+    EXPECT_NEAR(mc["loose"]["windows"][2]["eps_v"].get<double>(), 0.024, 1e-12) << seed;
     // q/p = 1.2 along R5 exceeds both lines; 0.5 along R1 neither
     const auto& mb = o["mc_bound"];
     EXPECT_NEAR(mb["dense_dry_R5"]["dense"]["per_seed"][seed].get<double>(), 1.2 / Mk, 1e-12) << seed;

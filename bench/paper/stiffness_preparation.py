@@ -38,8 +38,15 @@ sys.path.insert(0, os.path.join(ROOT, "bench", "yade"))
 import count_rules  # noqa: E402
 
 
-def floats(s):
-    return [float(v) for v in s.split(",") if v]
+def floats(s, option, positive=False):
+    """A comma-separated list of numbers, or exit naming the option, the value and what is allowed."""
+    try:
+        vals = [float(v) for v in s.split(",") if v]
+    except ValueError:
+        sys.exit(f"{option} {s!r}: a comma-separated list of numbers")
+    if not vals or (positive and not all(v > 0 for v in vals)):
+        sys.exit(f"{option} {s!r}: one or more numbers" + (" > 0" if positive else ""))
+    return vals
 
 
 def one_run(a, packing, kappa, seed, fric):
@@ -128,7 +135,7 @@ def main():
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "stiffness_preparation"))
     ap.add_argument("--count", type=int, default=1000)
-    ap.add_argument("--kappa", default="1e2,1e3,1e4", help="k_n/(p d) levels (E = 2 kappa p)")
+    ap.add_argument("--kappa", help="k_n/(p d) levels (E = 2 kappa p; default 1e2,1e3,1e4)")
     ap.add_argument("--young", help="E levels in Pa instead of --kappa (kappa = E/(2 p))")
     ap.add_argument("--seeds", default="1,2,3,4")
     ap.add_argument("--dense-friction", default="4")
@@ -147,6 +154,8 @@ def main():
         sys.exit("--set needs --variant NAME (the name its runs carry in the tables)")
     if not a.variant.replace("_", "").replace("-", "").isalnum():
         sys.exit(f"--variant {a.variant!r}: letters, digits, '_' and '-' only")
+    if a.young and a.kappa:
+        sys.exit("--young and --kappa: give the stiffness levels one way")
     if a.jobs < 1:
         sys.exit(f"--jobs {a.jobs}: at least 1")
     a.munsat_run = os.path.join(a.build, "runtime", "munsat-run")
@@ -159,10 +168,11 @@ def main():
     if os.path.exists(res_file):
         with open(res_file) as f:
             runs = json.load(f)["runs"]
-    fr = {"dense": floats(a.dense_friction), "loose": floats(a.loose_friction)}
+    fr = {"dense": floats(a.dense_friction, "--dense-friction"), "loose": floats(a.loose_friction, "--loose-friction")}
     todo = []
     for packing in a.packings.split(","):
-        kappas = [E / (2.0 * P[packing]) for E in floats(a.young)] if a.young else floats(a.kappa)
+        kappas = ([E / (2.0 * P[packing]) for E in floats(a.young, "--young", positive=True)] if a.young
+                  else floats(a.kappa or "1e2,1e3,1e4", "--kappa", positive=True))
         for kappa in kappas:
             for fric in fr[packing]:
                 for seed in [int(s) for s in a.seeds.split(",")]:

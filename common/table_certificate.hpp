@@ -13,12 +13,19 @@
 //
 // cells[axis] holds the worst error of every cell of that axis at every node of the others,
 // quantity last: theta [n_u, n_t - 1, n_r, nq], u* [n_u - 1, n_t, n_r, nq], r [n_u, n_t, n_r - 1, nq],
-// gap [n_u, n_t, n_r, nq] (the worst over the curve's s cells). The certified error of a
-// quantity is the sum over the axes of their worst errors (the errors of a tensor-product
-// interpolation add to leading order); bound_in() gives it for the part of the grid a slice
-// reads.
+// gap [n_u, n_t, n_r, nq] (the worst over the curve's s cells).
+//
+// The errors of a tensor-product interpolation add to leading order, and each axis' error at a
+// point is, to the same order, that of its cell at the neighbouring nodes of the other axes. So
+// the certified error of a grid box (one cell of theta, u* and r: the point's own) is the sum
+// over the axes of that axis' worst error at the box's corner nodes of the others (the gap axis:
+// the worst of its corner curves), and that of a table or of the part a slice reads is the worst
+// of its boxes (bound_in()). The sum over the axes of their worst anywhere (axis_sum()) bounds
+// it from above; it adds the end cell of one axis to the end cell of another, which no point
+// has.
 #include <array>
 #include <cstddef>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -50,12 +57,22 @@ struct TableCertificate {
   std::vector<std::string> tolerance_quantities;  // the quantities the tolerance applies to
   bool converged = true;           // every certified error of those quantities <= tolerance
 
-  // Sum over the axes of the worst errors.
+  std::array<std::size_t, 3> grid_shape{};  // n_u, n_t, n_r of the table certified (for bound())
+  // The certified error: bound_in() over the whole grid.
   PerQuantity bound() const;
-  // The same over the node box [iu0, iu0+nu) x [it0, it0+nt) x [ir0, ir0+nr) of a table with
-  // n_u x n_t x n_r curves: every cell of an axis lying inside the box.
+  // Sum over the axes of their worst errors (an upper bound of bound(), as the certificate was
+  // first defined; printed beside it).
+  PerQuantity axis_sum() const;
+  // The certified error of the node box [iu0, iu0+nu) x [it0, it0+nt) x [ir0, ir0+nr) of a table
+  // with n_u x n_t x n_r curves: the worst over the box's grid boxes (one cell per axis) of the
+  // sum over the axes of that axis' error in the box (see the header comment).
   PerQuantity bound_in(std::size_t n_u, std::size_t n_t, std::size_t n_r, std::size_t iu0, std::size_t nu,
                        std::size_t it0, std::size_t nt, std::size_t ir0, std::size_t nr) const;
+  // Calls f(first node of the box per axis (u*, theta, r), per-quantity sum) for every grid box
+  // of that node box (a single node on an axis where the node box has one).
+  void for_each_box(std::size_t n_u, std::size_t n_t, std::size_t n_r, std::size_t iu0, std::size_t nu, std::size_t it0,
+                    std::size_t nt, std::size_t ir0, std::size_t nr,
+                    const std::function<void(const std::array<std::size_t, 3>&, const PerQuantity&)>& f) const;
   // Expected number of cells of each axis for a grid (for shape checks).
   static std::array<std::size_t, certificate::kNumAxes> cell_shape_size(std::size_t n_u, std::size_t n_t,
                                                                         std::size_t n_r);

@@ -216,6 +216,7 @@ void TableFile::read_certificate(const void* reader) {
     for (std::size_t q = 0; q < nq; ++q) c.worst[a][q] = worst[a * nq + q], c.rms[a][q] = rms[a * nq + q];
   }
   const auto dims = ts::certificate_cell_dims(header_.n_u(), header_.n_t(), header_.n_r());
+  c.grid_shape = {header_.n_u(), header_.n_t(), header_.n_r()};
   for (std::size_t a = 0; a < na; ++a)
     whole(g + "/cells_" + std::string(cf::kAxisNames[a]), std::vector<hsize_t>(dims[a].begin(), dims[a].end()), c.cells[a]);
   Handle grp(H5Gopen2(rd.fid, g.c_str(), H5P_DEFAULT));

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -27,8 +28,30 @@ struct GenerateArgs {
   int threads = 0;
   bool quiet = false;
   double tolerance = -1.0;
+  std::string tolerance_on;  // comma-separated quantity names, or "all"; empty: the spec's
   bool no_certificate = false;
 };
+
+// "--tolerance-on" as quantity names (every one of them for "all").
+std::vector<std::string> tolerance_quantities(const std::string& list) {
+  std::string allowed;
+  for (auto q : certificate::kQuantityNames) allowed += (allowed.empty() ? "" : ", ") + std::string(q);
+  std::vector<std::string> out;
+  if (list == "all") {
+    for (auto q : certificate::kQuantityNames) out.emplace_back(q);
+    return out;
+  }
+  std::size_t pos = 0;
+  while (pos <= list.size()) {
+    const std::size_t e = std::min(list.find(',', pos), list.size());
+    const std::string name = list.substr(pos, e - pos);
+    if (certificate::quantity_index(name) < 0)
+      throw InputError("--tolerance-on", list, "\"all\" or comma-separated names from: " + allowed);
+    out.push_back(name);
+    pos = e + 1;
+  }
+  return out;
+}
 
 struct QueryArgs {
   std::string table, method = "cubic";
@@ -65,6 +88,7 @@ void run_generate(const GenerateArgs& a) {
   opt.threads = a.threads;
   opt.progress = !a.quiet;
   opt.tolerance = a.tolerance;
+  if (!a.tolerance_on.empty()) opt.tolerance_quantities = tolerance_quantities(a.tolerance_on);
   opt.certify = !a.no_certificate;
   const GeneratedTable g = generate_table_file(a.spec, a.out, opt);
   const TableSpec& spec = g.spec;
@@ -159,7 +183,10 @@ void add_table_commands(CLI::App& app) {
   gen->add_option("--threads", ga->threads, "OpenMP threads (0: all cores)");
   gen->add_flag("--quiet", ga->quiet, "no progress bar");
   gen->add_option("--tolerance", ga->tolerance,
-                  "adaptive grid: insert nodes until every certified error is below TOL (overrides adapt.tolerance)");
+                  "adaptive grid: design the axes again each round until every certified error is below TOL "
+                  "(overrides adapt.tolerance)");
+  gen->add_option("--tolerance-on", ga->tolerance_on,
+                  "the quantities the tolerance applies to: \"all\" or comma-separated names (overrides adapt.quantities)");
   gen->add_flag("--no-certificate", ga->no_certificate, "skip the certificate (faster; fixed grids only)");
   gen->callback([ga] { run_generate(*ga); });
 

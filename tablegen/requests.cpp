@@ -79,6 +79,8 @@ GeneratedTable generate_table_file(const std::string& spec_path, const std::stri
   if (opt.tolerance != -1.0) check_tolerance(opt.tolerance, "--tolerance");
   if (!opt.certify && (opt.tolerance > 0 || g.spec.tolerance > 0))
     throw InputError("--no-certificate", "set", "an adaptive grid (--tolerance or adapt.tolerance) needs the certificate");
+  if (!opt.tolerance_quantities.empty() && !(opt.tolerance > 0 || g.spec.tolerance > 0))
+    throw InputError("--tolerance-on", "set", "an adaptive grid: give --tolerance or adapt.tolerance with it");
   check_output_writable(out_path);
   const TableData t = generate_table(g.spec, opt, g.summary);
   write_table(t, out_path);

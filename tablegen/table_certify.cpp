@@ -136,8 +136,35 @@ struct Errors {
   }
 };
 
-// Lookup curve vs direct curve at the direct points `ks` (indices into the direct solution).
-Errors compare(const PairCurve& c, const CurveSolution& d, const std::vector<std::size_t>& ks) {
+// The check curve's own interpolation in s: a one-curve table from the direct solution's values at
+// the table's s nodes, looked up as the table is (cubic Hermite in s). Its error against the
+// direct solution off the s nodes is the gap axis' part, which the gap axis measures itself.
+std::shared_ptr<const PairCurve> own_curve(const CurveSolution& d, const CurveKey& k, const CurveStore& store,
+                                           const TableMetadata& meta) {
+  TableData one;
+  one.meta = meta;
+  one.ustar = {k.ustar};
+  one.theta_deg = {k.theta_deg};
+  one.r = {k.r};
+  one.s.resize(store.n_gap());
+  for (std::size_t j = 0; j < one.s.size(); ++j) one.s[j] = double(j) / double(one.s.size() - 1);
+  one.s.back() = 1.0;
+  one.allocate();
+  store_curve(one, 0, 0, 0, d, store.node_point(d, 1));
+  SliceRequest req;
+  req.theta_deg = k.theta_deg;
+  req.ustar_min = req.ustar_max = k.ustar;
+  req.r_min = req.r_max = k.r;
+  req.method = interp::Method::kCubic;
+  return TableSlice::from_data(one, req)->curve(k.r, k.ustar);
+}
+
+// Lookup curve vs direct curve at the direct points `ks` (indices into the direct solution). With
+// `own` (the check curve's own s-interpolation), the points off the s nodes (the near-fold ones)
+// are compared with it instead, so that only the error of the axis under test is counted; errors
+// stay relative to the direct values.
+Errors compare(const PairCurve& c, const CurveSolution& d, const std::vector<std::size_t>& ks,
+               const PairCurve* own = nullptr) {
   Errors e;
   if (d.status == int(ts::CurveStatus::kFailed) || !(d.rupture_gap > 0)) return e;
   const double er = std::abs(c.rupture_gap - d.rupture_gap) / d.rupture_gap;
@@ -149,16 +176,30 @@ Errors compare(const PairCurve& c, const CurveSolution& d, const std::vector<std
     const double gap = d.value(k, ts::kGap), f = d.value(k, ts::kForce);
     const BridgeProperties l = c.properties(gap);
     const double identity_scale = 2.0 * std::numbers::pi * f * (1.0 / c.r + 1.0 + gap);
-    auto rel = [](double a, double b) { return std::abs(a - b) / std::abs(b); };
-    const PerQuantity x{rel(l.force, f),
-                        rel(l.volume, d.value(k, ts::kVolume)),
+    // Reference values: the direct ones, or at the near-fold points the check curve's own lookup.
+    std::array<double, 8> ref{f,
+                              d.value(k, ts::kVolume),
+                              d.value(k, ts::kMuSswAx),
+                              d.value(k, ts::kMuSswTr),
+                              d.value(k, ts::kMuSawAx),
+                              d.value(k, ts::kMuSawTr),
+                              d.value(k, ts::kMuGammaAx),
+                              d.value(k, ts::kMuGammaTr)};
+    if (own && k >= d.n_s) {
+      const BridgeProperties o = own->properties(gap);
+      ref = {o.force, o.volume, o.mu_Ssw.axial, o.mu_Ssw.transverse, o.mu_Saw.axial, o.mu_Saw.transverse,
+             o.mu_Gamma.axial, o.mu_Gamma.transverse};
+    }
+    auto rel = [&](double a, double b, int qd) { return std::abs(a - b) / std::abs(d.value(k, qd)); };
+    const PerQuantity x{rel(l.force, ref[0], ts::kForce),
+                        rel(l.volume, ref[1], ts::kVolume),
                         0.0,
-                        rel(l.mu_Ssw.axial, d.value(k, ts::kMuSswAx)),
-                        rel(l.mu_Ssw.transverse, d.value(k, ts::kMuSswTr)),
-                        rel(l.mu_Saw.axial, d.value(k, ts::kMuSawAx)),
-                        rel(l.mu_Saw.transverse, d.value(k, ts::kMuSawTr)),
-                        std::abs(l.mu_Gamma.axial - d.value(k, ts::kMuGammaAx)) / identity_scale,
-                        std::abs(l.mu_Gamma.transverse - d.value(k, ts::kMuGammaTr)) / identity_scale};
+                        rel(l.mu_Ssw.axial, ref[2], ts::kMuSswAx),
+                        rel(l.mu_Ssw.transverse, ref[3], ts::kMuSswTr),
+                        rel(l.mu_Saw.axial, ref[4], ts::kMuSawAx),
+                        rel(l.mu_Saw.transverse, ref[5], ts::kMuSawTr),
+                        std::abs(l.mu_Gamma.axial - ref[6]) / identity_scale,
+                        std::abs(l.mu_Gamma.transverse - ref[7]) / identity_scale};
     for (std::size_t q = 0; q < cf::kNumQuantities; ++q) {
       if (q == cf::kRupture) continue;
       const double v = std::isfinite(x[q]) ? x[q] : 1.0;
@@ -224,6 +265,7 @@ Certification certify(const TableData& t, const Grid& g, const CurveStore& store
              pr = cell_positions(g.r, Coord::kLog);
   const auto sizes = TableCertificate::cell_shape_size(nu, nt, nr);
   for (std::size_t a = 0; a < cf::kNumAxes; ++a) cert.cells[a].assign(sizes[a], 0.0);
+  cert.grid_shape = {nu, nt, nr};
   for (std::size_t a = 0; a < 3; ++a) out.cells[a].assign(a == 0 ? pt.size() : a == 1 ? pu.size() : pr.size(), {0.0, 0.0});
 
   // One slice per theta (check position or node) over the whole u*, r range.
@@ -277,9 +319,18 @@ Certification certify(const TableData& t, const Grid& g, const CurveStore& store
           task_ratio[std::size_t(ti)] = std::max(task_ratio[std::size_t(ti)], ratio(e.worst, weight));
         };
         auto check = [&](double theta, double u, double r, bool midpoints) {
-          const CurveSolution& d = store.at({theta, u, r});
-          if (d.status == int(ts::CurveStatus::kFailed)) ++failed[std::size_t(ti)];
-          return compare(*sl->curve(r, u), d, points_of(d, midpoints));
+          const CurveKey key{theta, u, r};
+          const CurveSolution& d = store.at(key);
+          if (d.status == int(ts::CurveStatus::kFailed)) {
+            ++failed[std::size_t(ti)];
+            return Errors{};
+          }
+          // Off the nodes of theta, u* or r: the near-fold points against the check curve's own
+          // s-interpolation (the gap axis' share is the gap axis' own check).
+          bool nodes_valid = d.rupture_gap > 0;
+          for (std::size_t j = 0; j < ng && nodes_valid; ++j) nodes_valid = d.valid[store.node_point(d, j)] != 0;
+          const auto own = midpoints || !nodes_valid ? nullptr : own_curve(d, key, store, t.meta);
+          return compare(*sl->curve(r, u), d, points_of(d, midpoints), own.get());
         };
         if (task.axis == cf::kTheta) {
           for (std::size_t iu = 0; iu < nu; ++iu)

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -297,15 +298,49 @@ class Progress {
   bool final_printed_ = false;
 };
 
-// Inserts each candidate node whose ratio exceeds 1; returns how many.
-std::size_t refine_axis(std::vector<double>& axis, const std::vector<std::pair<double, double>>& cells) {
-  std::vector<double> add;
-  for (const auto& [ratio, pos] : cells)
-    if (ratio > 1.0) add.push_back(pos);
-  axis.insert(axis.end(), add.begin(), add.end());
-  std::sort(axis.begin(), axis.end());
-  axis.erase(std::unique(axis.begin(), axis.end()), axis.end());
-  return add.size();
+// The next round's nodes of one axis (coordinate: theta, or log u*, log r), by equidistribution.
+// Cell i of the current axis has error ratio rho_i (its worst error over the refined quantities
+// and the nodes of the other axes, over the axis' share of the tolerance). The 6-point Lagrange
+// error falls as h^6, so the cell wants (rho_i / kDesignTarget)^(1/6) cells of the next axis in
+// its place (at most 4, at least 1/2: the h^6 model is trusted over a factor of 2 to 4 only);
+// that node density is graded (neighbouring densities within kMaxGrading: a stencil over cells of
+// very different sizes loses its order) and the nodes are placed at equal steps of its integral.
+// The ends of the axis stay. The nodes move (the axis is designed again, not subdivided), so a
+// grid converges to about the fewest nodes its error allows rather than doubling cells.
+constexpr double kDesignTarget = 0.7;
+constexpr double kMaxGrading = 2.0;
+std::vector<double> design_axis(const std::vector<double>& axis, bool log_coord,
+                                const std::vector<std::pair<double, double>>& cells) {
+  const std::size_t nc = cells.size();
+  if (nc == 0) return axis;
+  std::vector<double> x(axis.size());
+  for (std::size_t i = 0; i < axis.size(); ++i) x[i] = log_coord ? std::log(axis[i]) : axis[i];
+  std::vector<double> density(nc);  // next cells per unit coordinate
+  for (std::size_t i = 0; i < nc; ++i) {
+    const double f = std::clamp(std::pow(std::max(cells[i].first, 1e-300) / kDesignTarget, 1.0 / 6.0), 0.5, 4.0);
+    density[i] = f / (x[i + 1] - x[i]);
+  }
+  for (bool changed = true; changed;) {  // grading: raise a density below its neighbour's / kMaxGrading
+    changed = false;
+    for (std::size_t i = 0; i + 1 < nc; ++i) {
+      if (density[i] < density[i + 1] / kMaxGrading) density[i] = density[i + 1] / kMaxGrading, changed = true;
+      if (density[i + 1] < density[i] / kMaxGrading) density[i + 1] = density[i] / kMaxGrading, changed = true;
+    }
+  }
+  std::vector<double> cum(nc + 1, 0.0);  // integral of the density up to node i
+  for (std::size_t i = 0; i < nc; ++i) cum[i + 1] = cum[i] + density[i] * (x[i + 1] - x[i]);
+  const std::size_t n_cells = std::max<std::size_t>(1, std::size_t(std::ceil(cum[nc] - 1e-9)));
+  std::vector<double> out(n_cells + 1);
+  out.front() = axis.front();
+  out.back() = axis.back();
+  for (std::size_t j = 1; j < n_cells; ++j) {
+    const double target = cum[nc] * double(j) / double(n_cells);
+    const std::size_t i = std::size_t(std::upper_bound(cum.begin(), cum.end(), target) - cum.begin()) - 1;
+    const std::size_t ic = std::min(i, nc - 1);
+    const double xi = x[ic] + (target - cum[ic]) / density[ic];
+    out[j] = log_coord ? std::exp(xi) : xi;
+  }
+  return out;
 }
 
 }  // namespace
@@ -326,7 +361,8 @@ TableData generate_table(const TableSpec& spec, const GenerateOptions& opt, Gene
   const double tol = opt.tolerance > 0 ? opt.tolerance : spec.tolerance;
   const bool adaptive = tol > 0;
   std::vector<int> refined;  // quantities the tolerance applies to
-  for (const auto& name : spec.tolerance_quantities) refined.push_back(cf::quantity_index(name));
+  for (const auto& name : opt.tolerance_quantities.empty() ? spec.tolerance_quantities : opt.tolerance_quantities)
+    refined.push_back(cf::quantity_index(name));
   if (refined.empty())
     for (std::size_t q = 0; q < cf::kNumQuantities; ++q) refined.push_back(int(q));
 
@@ -338,7 +374,7 @@ TableData generate_table(const TableSpec& spec, const GenerateOptions& opt, Gene
   Grid g{spec.theta_deg, spec.ustar, spec.r};
   std::size_t n_gap = std::size_t(spec.n_gap);
   auto store = std::make_unique<CurveStore>(spec.rel_tol, n_gap, opt.certify);
-  std::size_t solves_before = 0;  // solves of stores dropped when n_gap grows
+  std::size_t solves_before = 0;  // solves of the earlier rounds' stores
   TableData t;
   Certification c;
   std::vector<std::string> problems;
@@ -379,27 +415,28 @@ TableData generate_table(const TableSpec& spec, const GenerateOptions& opt, Gene
     for (int q : refined) ok = ok && bound[std::size_t(q)] <= tol;
     if (ok) break;
     Grid next = g;
-    const std::size_t added = refine_axis(next.theta_deg, c.cells[0]) + refine_axis(next.ustar, c.cells[1]) +
-                              refine_axis(next.r, c.cells[2]);
+    next.theta_deg = design_axis(g.theta_deg, false, c.cells[0]);
+    next.ustar = design_axis(g.ustar, true, c.cells[1]);
+    next.r = design_axis(g.r, true, c.cells[2]);
+    const bool moved = next.theta_deg != g.theta_deg || next.ustar != g.ustar || next.r != g.r;
     std::size_t next_gap = n_gap;
     if (c.gap_ratio > 1.0) {
-      // Cubic Hermite in s: error ~ h^4; a 10 % margin. Every curve is solved again.
-      const double f = std::pow(c.gap_ratio, 0.25) * 1.1;
+      // Cubic Hermite in s: error ~ h^4; designed to the same target. Every curve is solved again.
+      const double f = std::pow(c.gap_ratio / kDesignTarget, 0.25);
       next_gap = std::min<std::size_t>(2000, std::max(std::size_t(std::ceil(double(n_gap - 1) * f)) + 1, n_gap + 2));
     }
-    if ((added == 0 && next_gap == n_gap) || next.curves() > spec.max_curves) {
+    if ((!moved && next_gap == n_gap) || next.curves() > spec.max_curves) {
       c.cert.converged = false;
       if (next.curves() > spec.max_curves)
         problems.push_back(fmt::format("adaptive grid stopped: the next round would have {} curves > adapt.max_curves = {}",
                                        next.curves(), spec.max_curves));
       break;
     }
-    if (next_gap != n_gap) {
-      n_gap = next_gap;
-      solves_before += store->solves();
-      sum.check_curves += store->size();
-      store = std::make_unique<CurveStore>(spec.rel_tol, n_gap);
-    }
+    // The nodes moved: this round's curves are dropped (only the axes' ends would recur).
+    n_gap = next_gap;
+    solves_before += store->solves();
+    sum.check_curves += store->size();
+    store = std::make_unique<CurveStore>(spec.rel_tol, n_gap);
     g = std::move(next);
   }
   if (adaptive && c.cert.present) {

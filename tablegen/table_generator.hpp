@@ -28,6 +28,7 @@ struct GenerateOptions {
   bool progress = true;     // progress bar on stderr (throttled)
   bool certify = true;      // measure the interpolation error (TableData::cert)
   double tolerance = -1.0;  // > 0: adaptive grid to this tolerance (overrides the spec's); < 0: the spec's
+  std::vector<std::string> tolerance_quantities;  // names the tolerance applies to (overrides the spec's)
 };
 
 struct GenerateSummary {

@@ -191,3 +191,39 @@ TEST(TableCertificate, BadAdaptKeysNameTheKey) {
   expect_error("[adapt]\ntolerance = 1e-4\nmax_curves = 0\n", "adapt.max_curves");
   expect_error("[adapt]\ntolerance = 1e-4\nrefine = true\n", "adapt.refine");
 }
+
+// The certified error is the worst grid box's sum of its axes' errors at the box's corners, not
+// the sum of the axes' worst anywhere: two end cells of different axes that no box shares.
+TEST(TableCertificate, BoundIsTheWorstBoxNotTheSumOfAxisWorsts) {
+  TableCertificate c;
+  const std::size_t nu = 3, nt = 3, nr = 2, nq = cf::kNumQuantities;
+  c.grid_shape = {nu, nt, nr};
+  const auto sizes = TableCertificate::cell_shape_size(nu, nt, nr);
+  for (std::size_t a = 0; a < cf::kNumAxes; ++a) c.cells[a].assign(sizes[a], 0.0);
+  auto set = [&](int axis, std::size_t iu, std::size_t it, std::size_t ir, double e) {
+    const std::size_t ct = nt - (axis == cf::kTheta ? 1 : 0), cr = nr - (axis == cf::kRatio ? 1 : 0);
+    c.cells[std::size_t(axis)][((iu * ct + it) * cr + ir) * nq + cf::kForce] = e;
+  };
+  // theta cell 1 (between theta nodes 1 and 2) at u* node 2, r node 0: 4e-3 (a box with u* cell 1).
+  set(cf::kTheta, 2, 1, 0, 4e-3);
+  // u* cell 0 at theta node 0, r node 1: 3e-3 (boxes with theta cell 0 only).
+  set(cf::kUstar, 0, 0, 1, 3e-3);
+  // r cell 0 everywhere 1e-4; the gap axis 2e-4 at the curve (u* 1, theta 1, r 1), 1e-5 elsewhere.
+  for (std::size_t iu = 0; iu < nu; ++iu)
+    for (std::size_t it = 0; it < nt; ++it) {
+      set(cf::kRatio, iu, it, 0, 1e-4);
+      for (std::size_t ir = 0; ir < nr; ++ir) set(cf::kGapAxis, iu, it, ir, 1e-5);
+    }
+  set(cf::kGapAxis, 1, 1, 1, 2e-4);
+  for (std::size_t a = 0; a < cf::kNumAxes; ++a)
+    for (std::size_t i = 0; i < c.cells[a].size(); i += nq) c.worst[a][cf::kForce] = std::max(c.worst[a][cf::kForce], c.cells[a][i]);
+  // Box (u* cell 1, theta cell 1, r cell 0): 4e-3 + 0 (u* cell 1) + 1e-4 + 2e-4 (corner (1, 1, 1)).
+  // Box (u* cell 0, theta cell 0, r cell 0): 0 + 3e-3 + 1e-4 + 2e-4 (corner (1, 1, 1)).
+  EXPECT_DOUBLE_EQ(c.bound()[cf::kForce], 4e-3 + 1e-4 + 2e-4);
+  EXPECT_DOUBLE_EQ(c.axis_sum()[cf::kForce], 4e-3 + 3e-3 + 1e-4 + 2e-4);
+  // A node box on u* node 0 only (theta 0..1, r 0..1): u* has no cell there; the theta cell 0 at
+  // u* node 0 is 0, so its bound is r's 1e-4 plus the gap's 1e-5.
+  EXPECT_DOUBLE_EQ(c.bound_in(nu, nt, nr, 0, 1, 0, 2, 0, 2)[cf::kForce], 1e-4 + 1e-5);
+  // The node box of u* 0..1, theta 0..1, r 0..1: the u* cell 0 (3e-3 at theta 0, r 1), r 1e-4, gap 2e-4.
+  EXPECT_DOUBLE_EQ(c.bound_in(nu, nt, nr, 0, 2, 0, 2, 0, 2)[cf::kForce], 3e-3 + 1e-4 + 2e-4);
+}

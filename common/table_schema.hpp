@@ -93,9 +93,10 @@ inline constexpr std::string_view kBridgeValid = "/bridge/valid";
 // Optional group /certificate: the interpolation error the table leaves (table_certificate.hpp).
 inline constexpr std::string_view kCertificateGroup = "/certificate";
 inline constexpr std::string_view kCertificateMeasureText =
-    "lookup (cubic) vs direct solve at check points off the nodes of one axis, on the nodes of the others: "
-    "|lookup - direct| / |direct| (mu_Gamma: / (2 pi F* (1/r + 1 + d*))); the table's certified error of a "
-    "quantity is the sum over the axes of their worst (bound)";
+    "lookup (cubic) vs direct solve at check points off the nodes of one axis, on the nodes of the others "
+    "(near the fold, off the s nodes: vs the check curve's own s-interpolation, except on the gap axis): "
+    "|lookup - reference| / |direct| (mu_Gamma: / (2 pi F* (1/r + 1 + d*))); the table's certified error of a "
+    "quantity is the worst grid box's sum over the axes of their cell errors at its corners (bound)";
 // Shapes of /certificate/cells_<axis>: theta, ustar, r, gap (quantity last).
 inline std::array<std::array<std::size_t, 4>, 4> certificate_cell_dims(std::size_t n_u, std::size_t n_t, std::size_t n_r) {
   constexpr std::size_t nq = certificate::kNumQuantities;

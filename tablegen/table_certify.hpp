@@ -10,7 +10,9 @@
 //
 // Check positions along theta, log u*, log r: the midpoint of each cell and, where it lies more
 // than a tenth of the cell away, the point of the cell where the error factor
-// |prod_k (x - x_k)| of its 6-point Lagrange stencil is largest (the end cells).
+// |prod_k (x - x_k)| of its 6-point Lagrange stencil is largest (the end cells). On these axes
+// the near-fold points are compared with the check curve's own s-interpolation, so that each
+// axis' cell error is its own (the gap axis measures the s-interpolation's).
 #include <array>
 #include <compare>
 #include <cstddef>
@@ -77,8 +79,9 @@ std::vector<CurveKey> check_keys(const Grid& g);
 
 struct Certification {
   TableCertificate cert;
-  // Per axis theta, u*, r, per cell: the largest error over the refined quantities divided by
-  // the axis' target, and the check position where it occurred (the candidate node).
+  // Per axis theta, u*, r, per cell: the largest error over the refined quantities and the nodes
+  // of the other axes divided by the axis' share of the tolerance, and the check position where
+  // it occurred.
   std::array<std::vector<std::pair<double, double>>, 3> cells;
   double gap_ratio = 0.0;  // the same for the gap axis (worst over every curve)
   std::size_t failed_checks = 0;

@@ -10,7 +10,8 @@ stderr, with /usr/bin/time -v) and NAME.check.json (certificate_check). Reproduc
         --threads 2 > $RUNS/NAME.out 2> $RUNS/NAME.err
                     certificate_check --table $RUNS/NAME.h5 --points 2000 --seed 2026 > $RUNS/NAME.check.json
     /usr/bin/python3 bench/lookup/adaptive_chart.py --runs $RUNS NAME:label ...
-Writes bench/results/adaptive_tables.png and adaptive_tables.md (the table of numbers).
+Writes bench/results/adaptive_tables.png and prints the table of numbers (markdown), which
+bench/results/adaptive_tables.md quotes.
 """
 import argparse
 import json
@@ -80,19 +81,17 @@ def main():
     fig.tight_layout()
     res = os.path.join(ROOT, "bench", "results")
     fig.savefig(os.path.join(res, "adaptive_tables.png"), dpi=120)
-    with open(os.path.join(res, "adaptive_tables.md"), "w") as f:
-        f.write("| table | grid u* x theta x r x gap | curves | check curves | rounds | wall s | CPU s | "
-                "certified F* | V* | d_rupt | worst tensor | random worst F* | random / certified (all quantities) |\n")
-        f.write("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n")
-        for r in rows:
-            c = r["certified"]
-            tens = max(v for k, v in c.items() if k.startswith("mu_"))
-            f.write(f"| {r['label']} | {r['n_u']} x {r['n_t']} x {r['n_r']} x {r['n_gap']} | {r['curves']} | "
-                    f"{r['check_curves']} | {r['rounds']} | {r['wall_s']:.0f} | {r['cpu_s']:.0f} | {c['force']:.2e} | "
-                    f"{c['volume']:.2e} | {c['rupture_gap']:.2e} | {tens:.2e} | {r['random']['force']:.2e} | "
-                    f"{r['random_ratio']:.2f} |\n")
-    print(open(os.path.join(res, "adaptive_tables.md")).read())
-
+    lines = ["| table | grid u* x theta x r x gap | curves | check curves | rounds | wall s | CPU s | "
+             "certified F* | V* | d_rupt | worst tensor | random worst F* | random / certified (worst quantity) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        c = r["certified"]
+        tens = max(v for k, v in c.items() if k.startswith("mu_"))
+        lines.append(f"| {r['label']} | {r['n_u']} x {r['n_t']} x {r['n_r']} x {r['n_gap']} | {r['curves']} | "
+                     f"{r['check_curves']} | {r['rounds']} | {r['wall_s']:.0f} | {r['cpu_s']:.0f} | {c['force']:.2e} | "
+                     f"{c['volume']:.2e} | {c['rupture_gap']:.2e} | {tens:.2e} | {r['random']['force']:.2e} | "
+                     f"{r['random_ratio']:.2f} |")
+    print("\n".join(lines))
 
 if __name__ == "__main__":
     main()

@@ -77,6 +77,15 @@ TEST(TableCli, GenerateThenQuery) {
   const CliRun badtol = run("generate --spec " + spec_file("good2.toml", kSpec) + " --out " + out + " --tolerance 5");
   EXPECT_EQ(badtol.status, 2) << badtol.out;
   EXPECT_NE(badtol.out.find("--tolerance"), std::string::npos) << badtol.out;
+  // --tolerance-on: names from the certificate's list, and only with a tolerance.
+  const CliRun badq = run("generate --spec " + spec_file("good3.toml", kSpec) + " --out " + out +
+                          " --tolerance 1e-3 --tolerance-on force,weight");
+  EXPECT_EQ(badq.status, 2) << badq.out;
+  EXPECT_NE(badq.out.find("--tolerance-on = force,weight"), std::string::npos) << badq.out;
+  EXPECT_NE(badq.out.find("mu_Gamma_tr"), std::string::npos) << badq.out;  // the allowed names
+  const CliRun noq = run("generate --spec " + spec_file("good4.toml", kSpec) + " --out " + out + " --tolerance-on all");
+  EXPECT_EQ(noq.status, 2) << noq.out;
+  EXPECT_NE(noq.out.find("--tolerance-on"), std::string::npos) << noq.out;
 }
 
 TEST(TableCli, BadInputsExitWithStatus2NamingTheKey) {

@@ -63,22 +63,24 @@ def main():
         r["label"] = label
         rows.append(r)
     cf = json.load(open(os.path.join(ROOT, "bench", "results", "lookup_accuracy_default.json")))
-    fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
-    for r in rows:
+    fig, ax = plt.subplots(1, 2, figsize=(11, 5.6))
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for i, r in enumerate(rows):
         adaptive = "adaptive" in r["label"]
-        mk = "o" if adaptive else "s"
+        mk, col = ("o" if adaptive else "s"), colours[i % len(colours)]
         for k, (x, xl) in enumerate([(r["curves"], "curves (nodes of theta x u* x r)"), (r["cpu_s"], "generation CPU time (s, incl. certificate)")]):
-            ax[k].loglog(x, r["certified"]["force"], mk, ms=8, label=f"{r['label']}: certified" if k == 0 else None)
-            ax[k].loglog(x, r["random"]["force"], mk, ms=8, mfc="none", label=f"{r['label']}: worst of {r['points']} random" if k == 0 else None)
+            ax[k].loglog(x, r["certified"]["force"], mk, ms=9, color=col, label=f"{r['label']}: certified" if k == 0 else None)
+            ax[k].loglog(x, r["random"]["force"], mk, ms=9, mfc="none", color=col,
+                         label=f"{r['label']}: worst of {r['points']} random" if k == 0 else None)
             ax[k].set_xlabel(xl)
     for name, style in [("willett_regression", ":"), ("willett_simple", "--"), ("rabinovich", "-.")]:
         v = cf[name]["within_validity"]["worst_force"]
         for k in range(2):
-            ax[k].axhline(v, ls=style, color="grey", label=f"{name} (worst within validity)" if k == 0 else None)
+            ax[k].axhline(v, ls=style, color="grey", label=f"closed form {name} (worst within validity)" if k == 0 else None)
     ax[0].set_ylabel("worst relative error of F*")
-    ax[0].legend(fontsize=7, loc="lower left")
-    fig.suptitle("Certified tables: adaptive vs uniform grids (F*, cubic lookup)")
-    fig.tight_layout()
+    fig.legend(fontsize=7, loc="lower center", ncol=2)
+    fig.suptitle("Certified tables: adaptive vs uniform grids (F*, cubic lookup; filled: certified, open: random worst)")
+    fig.tight_layout(rect=(0, 0.26, 1, 1))
     res = os.path.join(ROOT, "bench", "results")
     fig.savefig(os.path.join(res, "adaptive_tables.png"), dpi=120)
     lines = ["| table | grid u* x theta x r x gap | curves | check curves | rounds | wall s | CPU s | "

@@ -1,7 +1,6 @@
 #include "common/table_certificate.hpp"
 
 #include <algorithm>
-#include <functional>
 
 #include <fmt/format.h>
 
@@ -34,15 +33,18 @@ TableCertificate::PerQuantity TableCertificate::bound() const {
   return bound_in(grid_shape[0], grid_shape[1], grid_shape[2], 0, grid_shape[0], 0, grid_shape[1], 0, grid_shape[2]);
 }
 
-void TableCertificate::for_each_box(std::size_t n_u, std::size_t n_t, std::size_t n_r, std::size_t iu0, std::size_t nu,
-                                    std::size_t it0, std::size_t nt, std::size_t ir0, std::size_t nr,
-                                    const std::function<void(const std::array<std::size_t, 3>&, const PerQuantity&)>& f) const {
+TableCertificate::PerQuantity TableCertificate::bound_in(std::size_t n_u, std::size_t n_t, std::size_t n_r,
+                                                          std::size_t iu0, std::size_t nu, std::size_t it0,
+                                                          std::size_t nt, std::size_t ir0, std::size_t nr) const {
   const std::size_t nq = cf::kNumQuantities;
+  const auto sizes = cell_shape_size(n_u, n_t, n_r);
+  for (std::size_t a = 0; a < cf::kNumAxes; ++a)
+    if (cells[a].size() != sizes[a]) return axis_sum();  // no cell arrays: the axis sum
   const std::array<std::size_t, 3> n{n_u, n_t, n_r}, i0{iu0, it0, ir0}, ext{nu, nt, nr};
   std::array<std::size_t, 3> boxes{};
   std::array<bool, 3> has_cell{};
   for (std::size_t k = 0; k < 3; ++k) {
-    if (ext[k] == 0 || i0[k] + ext[k] > n[k]) return;
+    if (ext[k] == 0 || i0[k] + ext[k] > n[k]) return PerQuantity{};
     has_cell[k] = ext[k] > 1;
     boxes[k] = has_cell[k] ? ext[k] - 1 : 1;
   }
@@ -52,11 +54,13 @@ void TableCertificate::for_each_box(std::size_t n_u, std::size_t n_t, std::size_
     return ((iu * ct + it) * cr + ir) * nq;
   };
   constexpr std::array<std::size_t, 3> axis_of{cf::kUstar, cf::kTheta, cf::kRatio};  // index k: u*, theta, r
+  PerQuantity b{};
   for (std::size_t bu = 0; bu < boxes[0]; ++bu)
     for (std::size_t bt = 0; bt < boxes[1]; ++bt)
       for (std::size_t br = 0; br < boxes[2]; ++br) {
+        // The box's first and last corner node per axis (one node where the node box has one).
         const std::array<std::size_t, 3> lo{i0[0] + bu, i0[1] + bt, i0[2] + br};
-        std::array<std::size_t, 3> hi{};  // the box's last corner node per axis
+        std::array<std::size_t, 3> hi{};
         for (std::size_t k = 0; k < 3; ++k) hi[k] = lo[k] + (has_cell[k] ? 1 : 0);
         PerQuantity sum{};
         for (std::size_t k = 0; k < 4; ++k) {  // u*, theta, r cells; then the gap axis (k = 3)
@@ -71,20 +75,8 @@ void TableCertificate::for_each_box(std::size_t n_u, std::size_t n_t, std::size_
               }
           for (std::size_t q = 0; q < nq; ++q) sum[q] += w[q];
         }
-        f(lo, sum);
+        for (std::size_t q = 0; q < nq; ++q) b[q] = std::max(b[q], sum[q]);
       }
-}
-
-TableCertificate::PerQuantity TableCertificate::bound_in(std::size_t n_u, std::size_t n_t, std::size_t n_r,
-                                                          std::size_t iu0, std::size_t nu, std::size_t it0,
-                                                          std::size_t nt, std::size_t ir0, std::size_t nr) const {
-  const auto sizes = cell_shape_size(n_u, n_t, n_r);
-  for (std::size_t a = 0; a < cf::kNumAxes; ++a)
-    if (cells[a].size() != sizes[a]) return axis_sum();  // no cell arrays: the axis sum
-  PerQuantity b{};
-  for_each_box(n_u, n_t, n_r, iu0, nu, it0, nt, ir0, nr, [&](const std::array<std::size_t, 3>&, const PerQuantity& sum) {
-    for (std::size_t q = 0; q < cf::kNumQuantities; ++q) b[q] = std::max(b[q], sum[q]);
-  });
   return b;
 }
 

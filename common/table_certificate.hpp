@@ -25,7 +25,6 @@
 // has.
 #include <array>
 #include <cstddef>
-#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -68,11 +67,6 @@ struct TableCertificate {
   // sum over the axes of that axis' error in the box (see the header comment).
   PerQuantity bound_in(std::size_t n_u, std::size_t n_t, std::size_t n_r, std::size_t iu0, std::size_t nu,
                        std::size_t it0, std::size_t nt, std::size_t ir0, std::size_t nr) const;
-  // Calls f(first node of the box per axis (u*, theta, r), per-quantity sum) for every grid box
-  // of that node box (a single node on an axis where the node box has one).
-  void for_each_box(std::size_t n_u, std::size_t n_t, std::size_t n_r, std::size_t iu0, std::size_t nu, std::size_t it0,
-                    std::size_t nt, std::size_t ir0, std::size_t nr,
-                    const std::function<void(const std::array<std::size_t, 3>&, const PerQuantity&)>& f) const;
   // Expected number of cells of each axis for a grid (for shape checks).
   static std::array<std::size_t, certificate::kNumAxes> cell_shape_size(std::size_t n_u, std::size_t n_t,
                                                                         std::size_t n_r);

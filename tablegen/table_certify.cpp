@@ -140,15 +140,13 @@ struct Errors {
 // the table's s nodes, looked up as the table is (cubic Hermite in s). Its error against the
 // direct solution off the s nodes is the gap axis' part, which the gap axis measures itself.
 std::shared_ptr<const PairCurve> own_curve(const CurveSolution& d, const CurveKey& k, const CurveStore& store,
-                                           const TableMetadata& meta) {
+                                           const TableData& t) {
   TableData one;
-  one.meta = meta;
+  one.meta = t.meta;
   one.ustar = {k.ustar};
   one.theta_deg = {k.theta_deg};
   one.r = {k.r};
-  one.s.resize(store.n_gap());
-  for (std::size_t j = 0; j < one.s.size(); ++j) one.s[j] = double(j) / double(one.s.size() - 1);
-  one.s.back() = 1.0;
+  one.s = t.s;
   one.allocate();
   store_curve(one, 0, 0, 0, d, store.node_point(d, 1));
   SliceRequest req;
@@ -266,7 +264,7 @@ Certification certify(const TableData& t, const Grid& g, const CurveStore& store
   const auto sizes = TableCertificate::cell_shape_size(nu, nt, nr);
   for (std::size_t a = 0; a < cf::kNumAxes; ++a) cert.cells[a].assign(sizes[a], 0.0);
   cert.grid_shape = {nu, nt, nr};
-  for (std::size_t a = 0; a < 3; ++a) out.cells[a].assign(a == 0 ? pt.size() : a == 1 ? pu.size() : pr.size(), {0.0, 0.0});
+  for (std::size_t a = 0; a < 3; ++a) out.cells[a].assign(a == 0 ? pt.size() : a == 1 ? pu.size() : pr.size(), 0.0);
 
   // One slice per theta (check position or node) over the whole u*, r range.
   auto slice_at = [&](double theta) {
@@ -329,7 +327,7 @@ Certification certify(const TableData& t, const Grid& g, const CurveStore& store
           // s-interpolation (the gap axis' share is the gap axis' own check).
           bool nodes_valid = d.rupture_gap > 0;
           for (std::size_t j = 0; j < ng && nodes_valid; ++j) nodes_valid = d.valid[store.node_point(d, j)] != 0;
-          const auto own = midpoints || !nodes_valid ? nullptr : own_curve(d, key, store, t.meta);
+          const auto own = midpoints || !nodes_valid ? nullptr : own_curve(d, key, store, t);
           return compare(*sl->curve(r, u), d, points_of(d, midpoints), own.get());
         };
         if (task.axis == cf::kTheta) {
@@ -368,7 +366,7 @@ Certification certify(const TableData& t, const Grid& g, const CurveStore& store
         out.gap_ratio = std::max(out.gap_ratio, task_ratio[ti]);
       } else {
         auto& c = out.cells[std::size_t(task.axis)][task.cell];
-        if (task_ratio[ti] > c.first) c = {task_ratio[ti], task.pos};
+        c = std::max(c, task_ratio[ti]);
       }
     }
     for (std::size_t a = 0; a < cf::kNumAxes; ++a) {

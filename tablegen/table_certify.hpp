@@ -5,8 +5,8 @@
 // Every curve, of the table or of a check, is solved once into a CurveStore keyed by its exact
 // (theta, u*, r): at s = k / (2 (n_gap - 1)), k = 0 .. 2 (n_gap - 1) (the table's s nodes at even
 // k, the midpoints of its s cells at odd k) and at the near-fold gaps d_rupt (1 - rho),
-// rho in certificate::kFoldBand. A check curve that an adaptive grid later takes as a node is
-// therefore never solved twice, and the midpoints of a table curve give its gap-axis check.
+// rho in certificate::kFoldBand. The midpoints of a table curve give its gap-axis check. An
+// adaptive round moves the nodes, so each round has a store of its own.
 //
 // Check positions along theta, log u*, log r: the midpoint of each cell and, where it lies more
 // than a tenth of the cell away, the point of the cell where the error factor
@@ -80,9 +80,8 @@ std::vector<CurveKey> check_keys(const Grid& g);
 struct Certification {
   TableCertificate cert;
   // Per axis theta, u*, r, per cell: the largest error over the refined quantities and the nodes
-  // of the other axes divided by the axis' share of the tolerance, and the check position where
-  // it occurred.
-  std::array<std::vector<std::pair<double, double>>, 3> cells;
+  // of the other axes divided by the axis' share of the tolerance.
+  std::array<std::vector<double>, 3> cells;
   double gap_ratio = 0.0;  // the same for the gap axis (worst over every curve)
   std::size_t failed_checks = 0;
   std::string failure;  // non-empty when the table could not be certified (e.g. a failed curve)

@@ -4,7 +4,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -310,14 +309,14 @@ class Progress {
 constexpr double kDesignTarget = 0.7;
 constexpr double kMaxGrading = 2.0;
 std::vector<double> design_axis(const std::vector<double>& axis, bool log_coord,
-                                const std::vector<std::pair<double, double>>& cells) {
+                                const std::vector<double>& cells) {
   const std::size_t nc = cells.size();
   if (nc == 0) return axis;
   std::vector<double> x(axis.size());
   for (std::size_t i = 0; i < axis.size(); ++i) x[i] = log_coord ? std::log(axis[i]) : axis[i];
   std::vector<double> density(nc);  // next cells per unit coordinate
   for (std::size_t i = 0; i < nc; ++i) {
-    const double f = std::clamp(std::pow(std::max(cells[i].first, 1e-300) / kDesignTarget, 1.0 / 6.0), 0.5, 4.0);
+    const double f = std::clamp(std::pow(std::max(cells[i], 1e-300) / kDesignTarget, 1.0 / 6.0), 0.5, 4.0);
     density[i] = f / (x[i + 1] - x[i]);
   }
   for (bool changed = true; changed;) {  // grading: raise a density below its neighbour's / kMaxGrading

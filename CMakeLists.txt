@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(munsat VERSION 0.1.0 LANGUAGES C CXX)  # C: FindHDF5 needs it
+project(munsat VERSION 0.2.0 LANGUAGES C CXX)  # C: FindHDF5 needs it
 
 # Release by default: the solver and the DEM are numerics; a Debug build is opt-in.
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)

@@ -220,26 +220,50 @@ double ratio(const PerQuantity& worst, const PerQuantity& weight) {
 
 }  // namespace
 
-std::vector<CurveKey> check_keys(const Grid& g) {
+GridSample every_other(const Grid& g) {
+  auto pick = [](std::size_t n) {
+    std::vector<char> v(n, 0);
+    for (std::size_t i = 0; i < n; i += 2) v[i] = 1;
+    if (n) v.back() = 1;
+    return v;
+  };
+  return {pick(g.theta_deg.size()), pick(g.ustar.size()), pick(g.r.size())};
+}
+
+namespace {
+// The nodes of one axis a check uses.
+std::vector<double> sampled(const std::vector<double>& axis, const std::vector<char>& pick) {
+  if (pick.empty()) return axis;
+  std::vector<double> out;
+  for (std::size_t i = 0; i < axis.size(); ++i)
+    if (pick[i]) out.push_back(axis[i]);
+  return out;
+}
+}  // namespace
+
+std::vector<CurveKey> check_keys(const Grid& g, const GridSample& sample) {
   std::vector<CurveKey> keys;
   const auto pt = cell_positions(g.theta_deg, Coord::kLinear), pu = cell_positions(g.ustar, Coord::kLog),
              pr = cell_positions(g.r, Coord::kLog);
+  const auto st = sampled(g.theta_deg, sample.theta), su = sampled(g.ustar, sample.ustar),
+             sr = sampled(g.r, sample.r);
   for (const auto& cell : pt)
     for (double th : cell)
-      for (double u : g.ustar)
-        for (double r : g.r) keys.push_back({th, u, r});
+      for (double u : su)
+        for (double r : sr) keys.push_back({th, u, r});
   for (const auto& cell : pu)
     for (double u : cell)
-      for (double th : g.theta_deg)
-        for (double r : g.r) keys.push_back({th, u, r});
+      for (double th : st)
+        for (double r : sr) keys.push_back({th, u, r});
   for (const auto& cell : pr)
     for (double r : cell)
-      for (double th : g.theta_deg)
-        for (double u : g.ustar) keys.push_back({th, u, r});
+      for (double th : st)
+        for (double u : su) keys.push_back({th, u, r});
   return keys;
 }
 
-Certification certify(const TableData& t, const Grid& g, const CurveStore& store, const PerQuantity& weight) {
+Certification certify(const TableData& t, const Grid& g, const CurveStore& store, const PerQuantity& weight,
+                      const GridSample& sample) {
   Certification out;
   if (!store.with_checks()) throw std::logic_error("certify: the store has no check points");
   TableCertificate& cert = out.cert;
@@ -287,7 +311,9 @@ Certification certify(const TableData& t, const Grid& g, const CurveStore& store
   std::vector<Task> tasks;
   for (std::size_t i = 0; i < pt.size(); ++i)
     for (double x : pt[i]) tasks.push_back({cf::kTheta, i, x, 0});
+  auto in_sample = [](const std::vector<char>& pick, std::size_t i) { return pick.empty() || pick[i] != 0; };
   for (std::size_t it = 0; it < nt; ++it) {
+    if (!in_sample(sample.theta, it)) continue;
     for (std::size_t i = 0; i < pu.size(); ++i)
       for (double x : pu[i]) tasks.push_back({cf::kUstar, i, x, it});
     for (std::size_t i = 0; i < pr.size(); ++i)
@@ -333,16 +359,21 @@ Certification certify(const TableData& t, const Grid& g, const CurveStore& store
         if (task.axis == cf::kTheta) {
           for (std::size_t iu = 0; iu < nu; ++iu)
             for (std::size_t ir = 0; ir < nr; ++ir)
-              record((iu * (nt - 1) + task.cell) * nr + ir, check(task.pos, t.ustar[iu], t.r[ir], false));
+              if (in_sample(sample.ustar, iu) && in_sample(sample.r, ir))
+                record((iu * (nt - 1) + task.cell) * nr + ir, check(task.pos, t.ustar[iu], t.r[ir], false));
         } else if (task.axis == cf::kUstar) {
           for (std::size_t ir = 0; ir < nr; ++ir)
-            record((task.cell * nt + task.it) * nr + ir, check(t.theta_deg[task.it], task.pos, t.r[ir], false));
+            if (in_sample(sample.r, ir))
+              record((task.cell * nt + task.it) * nr + ir, check(t.theta_deg[task.it], task.pos, t.r[ir], false));
         } else if (task.axis == cf::kRatio) {
           for (std::size_t iu = 0; iu < nu; ++iu)
-            record((iu * nt + task.it) * (nr - 1) + task.cell, check(t.theta_deg[task.it], t.ustar[iu], task.pos, false));
+            if (in_sample(sample.ustar, iu))
+              record((iu * nt + task.it) * (nr - 1) + task.cell,
+                     check(t.theta_deg[task.it], t.ustar[iu], task.pos, false));
         } else {
           for (std::size_t iu = 0; iu < nu; ++iu)
             for (std::size_t ir = 0; ir < nr; ++ir) {
+              if (!in_sample(sample.ustar, iu) || !in_sample(sample.r, ir)) continue;
               Errors e = check(t.theta_deg[task.it], t.ustar[iu], t.r[ir], true);
               e.worst[cf::kRupture] = e.sum2[cf::kRupture] = 0.0;  // d_rupt exact at the nodes
               record((iu * nt + task.it) * nr + ir, e);

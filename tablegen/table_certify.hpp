@@ -74,8 +74,18 @@ class CurveStore {
 TableData assemble_table(const Grid& g, const CurveStore& store, const TableMetadata& meta,
                          std::vector<std::string>& problems);
 
-// The check curves a grid's certificate needs (every axis, every node of the other axes).
-std::vector<CurveKey> check_keys(const Grid& g);
+// Which nodes of each axis the checks of the other axes use: every node (a certificate), or a
+// subset (an estimate of an adaptive round, every_other()). Empty: every node.
+struct GridSample {
+  std::vector<char> theta, ustar, r;
+  bool full() const { return theta.empty(); }
+};
+// Every other node of each axis and its last one.
+GridSample every_other(const Grid& g);
+
+// The check curves a grid's certificate needs (every axis, every node of the other axes), or those
+// of an estimate on the nodes of `sample`.
+std::vector<CurveKey> check_keys(const Grid& g, const GridSample& sample = {});
 
 struct Certification {
   TableCertificate cert;
@@ -88,8 +98,10 @@ struct Certification {
 };
 
 // Compares the lookup of `t` (the "cubic" scheme) with the store's check curves. `weight[q]`:
-// 1 / target of quantity q on one axis (0: not refined on), see table_generator.cpp.
+// 1 / target of quantity q on one axis (0: not refined on), see table_generator.cpp. With a
+// sample that is not full, only the checks on its nodes are compared: an estimate whose errors
+// are at most the certificate's (the cells off the sample are 0), never stored as one.
 Certification certify(const TableData& t, const Grid& g, const CurveStore& store,
-                      const TableCertificate::PerQuantity& weight);
+                      const TableCertificate::PerQuantity& weight, const GridSample& sample = {});
 
 }  // namespace munsat::tablegen

@@ -26,6 +26,9 @@ namespace ts = table_schema;
 
 namespace {
 
+// Step of the fold's second difference, relative to its filling angle (see solve_curve).
+constexpr double kFoldStep = 0.02;
+
 void store_values(double* q, const BridgeProperties& b) {
   q[ts::kGap] = b.gap;
   q[ts::kVolume] = b.volume;
@@ -152,10 +155,17 @@ CurveSolution solve_curve(const BridgeParameters& par, double rel_tol, std::span
     // Fold: the bridge, and d delta1/ds there from the second derivative of the gap.
     BridgeSolution fold = sol.solve(delta_r);
     ++solves;
-    const double h = std::min(1e-4, 0.5 * delta_r);
-    const BridgeSolution a = sol.solve(delta_r - h), b = sol.solve(std::min(delta_r + h, delta_max));
-    solves += 2;
-    const double d2 = (b.dgap_ddelta1 - a.dgap_ddelta1) / (b.delta1_rad - a.delta1_rad);
+    // Central differences of the exact d gap/d delta1 at steps h and h/2, Richardson-extrapolated
+    // (error O(h^4)). h scales with the fold's own filling angle: the gap varies on that scale, and
+    // a fixed step is coarse for the tiny bridges of large u* (a relative error of ~1e-3 in
+    // d delta1/ds at u* 5000, theta 64 deg with h = 1e-4 rad, which the first s cell carries).
+    const double h = kFoldStep * std::min(delta_r, delta_max - delta_r);
+    auto central = [&](double step) {
+      const BridgeSolution a = sol.solve(delta_r - step), b = sol.solve(delta_r + step);
+      solves += 2;
+      return (b.dgap_ddelta1 - a.dgap_ddelta1) / (2.0 * step);
+    };
+    const double d2h = central(h), d2 = (4.0 * central(0.5 * h) - d2h) / 3.0;
     if (!(d2 < 0)) return fail_all(fmt::format("second derivative of the gap at the fold is {} (not < 0)", d2));
     const double ddelta_ds0 = std::sqrt(2.0 * range / -d2);
 
@@ -300,23 +310,25 @@ class Progress {
 // The next round's nodes of one axis (coordinate: theta, or log u*, log r), by equidistribution.
 // Cell i of the current axis has error ratio rho_i (its worst error over the refined quantities
 // and the nodes of the other axes, over the axis' share of the tolerance). The 6-point Lagrange
-// error falls as h^6, so the cell wants (rho_i / kDesignTarget)^(1/6) cells of the next axis in
-// its place (at most 4, at least 1/2: the h^6 model is trusted over a factor of 2 to 4 only);
+// error falls as h^6, so the cell wants (rho_i / cell_target)^(1/6) cells of the next axis in
+// its place (cell_target: kDesignTarget after a certificate, kEstimateTarget after an estimate,
+// times the share kappa of generate_table) (at most 4, at least 1/2: the h^6 model is trusted over a factor of 2 to 4 only);
 // that node density is graded (neighbouring densities within kMaxGrading: a stencil over cells of
 // very different sizes loses its order) and the nodes are placed at equal steps of its integral.
 // The ends of the axis stay. The nodes move (the axis is designed again, not subdivided), so a
 // grid converges to about the fewest nodes its error allows rather than doubling cells.
 constexpr double kDesignTarget = 0.7;
+constexpr double kEstimateTarget = 0.5;  // an estimate may miss the worst of the nodes it skips
 constexpr double kMaxGrading = 2.0;
-std::vector<double> design_axis(const std::vector<double>& axis, bool log_coord,
-                                const std::vector<double>& cells) {
+std::vector<double> design_axis(const std::vector<double>& axis, bool log_coord, const std::vector<double>& cells,
+                                double cell_target) {
   const std::size_t nc = cells.size();
   if (nc == 0) return axis;
   std::vector<double> x(axis.size());
   for (std::size_t i = 0; i < axis.size(); ++i) x[i] = log_coord ? std::log(axis[i]) : axis[i];
   std::vector<double> density(nc);  // next cells per unit coordinate
   for (std::size_t i = 0; i < nc; ++i) {
-    const double f = std::clamp(std::pow(std::max(cells[i], 1e-300) / kDesignTarget, 1.0 / 6.0), 0.5, 4.0);
+    const double f = std::clamp(std::pow(std::max(cells[i], 1e-300) / cell_target, 1.0 / 6.0), 0.5, 4.0);
     density[i] = f / (x[i + 1] - x[i]);
   }
   for (bool changed = true; changed;) {  // grading: raise a density below its neighbour's / kMaxGrading
@@ -354,8 +366,8 @@ TableData generate_table(const TableSpec& spec, const GenerateOptions& opt, Gene
   meta.generator_version = std::string("munsat-tablegen ") + MUNSAT_VERSION;
   meta.derivatives =
       "dforce_ds, dvolume_ds = dX/d delta1 (exact, solver sensitivities) * d delta1/ds, "
-      "d delta1/ds = -2 (d_rupt - d_min) s / (d gap/d delta1); at s = 0 from a central difference "
-      "(h = 1e-4 rad) of d gap/d delta1 (relative accuracy ~1e-8)";
+      "d delta1/ds = -2 (d_rupt - d_min) s / (d gap/d delta1); at s = 0 from central differences of "
+      "d gap/d delta1 at h and h/2, h = 0.02 min(delta1_rupt, delta1_max - delta1_rupt), Richardson-extrapolated";
 
   const double tol = opt.tolerance > 0 ? opt.tolerance : spec.tolerance;
   const bool adaptive = tol > 0;
@@ -396,32 +408,70 @@ TableData generate_table(const TableSpec& spec, const GenerateOptions& opt, Gene
     problems.clear();
     t = assemble_table(g, *store, meta, problems);
     if (!opt.certify) break;
-    Progress p2(opt.progress, fmt::format("round {}: checks", round));
-    store->solve(check_keys(g), CurveStore::Kind::kCheck, std::ref(p2));
     // Each axis with more than one node (and the gap axis) gets an equal share of the tolerance,
     // so that the certified error (their sum) stays below it.
     const std::size_t active = 1 + (g.theta_deg.size() > 1) + (g.ustar.size() > 1) + (g.r.size() > 1);
     TableCertificate::PerQuantity weight{};
     if (adaptive)
       for (int q : refined) weight[std::size_t(q)] = double(active) / tol;
-    c = certify(t, g, *store, weight);
-    if (!adaptive || !c.cert.present) break;
-    const auto bound = c.cert.bound();
-    if (opt.progress)
-      std::fprintf(stderr, "round %d: grid u* %zu x theta %zu x r %zu x gap %zu, certified %s\n", round, g.ustar.size(),
-                   g.theta_deg.size(), g.r.size(), n_gap, certificate_text(bound).c_str());
-    bool ok = true;
-    for (int q : refined) ok = ok && bound[std::size_t(q)] <= tol;
-    if (ok) break;
+    auto meets = [&](const TableCertificate& cert) {
+      const auto bound = cert.bound();
+      bool ok = true;
+      for (int q : refined) ok = ok && bound[std::size_t(q)] <= tol;
+      return ok;
+    };
+    // An adaptive round first estimates its error on every other node of each axis (a quarter of
+    // the check curves). The estimate's errors are at most the certificate's, so a round it fails
+    // is designed anew from it without the full certificate; one it passes is certified in full.
+    bool estimated = false;
+    if (adaptive) {
+      const GridSample sample = every_other(g);
+      if (sample.theta.size() + sample.ustar.size() + sample.r.size() >
+          std::size_t(std::count(sample.theta.begin(), sample.theta.end(), 1) +
+                      std::count(sample.ustar.begin(), sample.ustar.end(), 1) +
+                      std::count(sample.r.begin(), sample.r.end(), 1))) {
+        Progress pe(opt.progress, fmt::format("round {}: estimate", round));
+        store->solve(check_keys(g, sample), CurveStore::Kind::kCheck, std::ref(pe));
+        c = certify(t, g, *store, weight, sample);
+        estimated = c.cert.present && !meets(c.cert);
+        if (estimated && opt.progress)
+          std::fprintf(stderr, "round %d: grid u* %zu x theta %zu x r %zu x gap %zu, estimated %s (every other node)\n",
+                       round, g.ustar.size(), g.theta_deg.size(), g.r.size(), n_gap,
+                       certificate_text(c.cert.bound()).c_str());
+      }
+    }
+    if (!estimated) {
+      Progress p2(opt.progress, fmt::format("round {}: checks", round));
+      store->solve(check_keys(g), CurveStore::Kind::kCheck, std::ref(p2));
+      c = certify(t, g, *store, weight);
+      if (!adaptive || !c.cert.present) break;
+      if (opt.progress)
+        std::fprintf(stderr, "round %d: grid u* %zu x theta %zu x r %zu x gap %zu, certified %s\n", round,
+                     g.ustar.size(), g.theta_deg.size(), g.r.size(), n_gap, certificate_text(c.cert.bound()).c_str());
+      if (meets(c.cert)) break;
+    }
+    // The worst box holds the worst cells of some axes only: the design lets each axis' cells err
+    // by the ratio of the sum of the axes' worsts to the worst box (at most the number of axes),
+    // so that the worst box, not that sum, is aimed at the target.
+    double share = double(active);
+    {
+      const auto bound = c.cert.bound(), sum_of_worsts = c.cert.axis_sum();
+      for (int q : refined)
+        if (bound[std::size_t(q)] > 0) share = std::min(share, sum_of_worsts[std::size_t(q)] / bound[std::size_t(q)]);
+      share = std::max(share, 1.0);
+    }
+    // A design from an estimate aims lower: the estimate misses the worst of the nodes it skips.
+    const double target = (estimated ? kEstimateTarget : kDesignTarget) * share;
+    if (opt.progress) std::fprintf(stderr, "round %d: cells designed to %.3g of their share\n", round, target);
     Grid next = g;
-    next.theta_deg = design_axis(g.theta_deg, false, c.cells[0]);
-    next.ustar = design_axis(g.ustar, true, c.cells[1]);
-    next.r = design_axis(g.r, true, c.cells[2]);
+    next.theta_deg = design_axis(g.theta_deg, false, c.cells[0], target);
+    next.ustar = design_axis(g.ustar, true, c.cells[1], target);
+    next.r = design_axis(g.r, true, c.cells[2], target);
     const bool moved = next.theta_deg != g.theta_deg || next.ustar != g.ustar || next.r != g.r;
     std::size_t next_gap = n_gap;
-    if (c.gap_ratio > 1.0) {
+    if (c.gap_ratio > share) {
       // Cubic Hermite in s: error ~ h^4; designed to the same target. Every curve is solved again.
-      const double f = std::pow(c.gap_ratio / kDesignTarget, 0.25);
+      const double f = std::pow(c.gap_ratio / target, 0.25);
       next_gap = std::min<std::size_t>(2000, std::max(std::size_t(std::ceil(double(n_gap - 1) * f)) + 1, n_gap + 2));
     }
     if ((!moved && next_gap == n_gap) || next.curves() > spec.max_curves) {
@@ -429,6 +479,11 @@ TableData generate_table(const TableSpec& spec, const GenerateOptions& opt, Gene
       if (next.curves() > spec.max_curves)
         problems.push_back(fmt::format("adaptive grid stopped: the next round would have {} curves > adapt.max_curves = {}",
                                        next.curves(), spec.max_curves));
+      if (estimated) {  // the table is still certified in full
+        store->solve(check_keys(g), CurveStore::Kind::kCheck, {});
+        c = certify(t, g, *store, weight);
+        c.cert.converged = false;
+      }
       break;
     }
     // The nodes moved: this round's curves are dropped (only the axes' ends would recur).

@@ -10,7 +10,8 @@
 // Derivatives along s (exact, from the solver's d/d delta1 and the chain rule):
 //   dX/ds = dX/d delta1 * d delta1/ds,   d delta1/ds = -2 (d_rupt - d_min) s / (d gap/d delta1),
 // and at the fold (s = 0), d delta1/ds = sqrt(2 (d_rupt - d_min) / (-d2gap/d delta1^2)), the
-// second derivative by a central difference of the exact first one (h = 1e-4 rad).
+// second derivative from central differences of the exact first one at h and h/2 (Richardson,
+// error O(h^4)), h = kFoldStep min(delta1_rupt, delta1_max - delta1_rupt).
 #include <cstddef>
 #include <cstdint>
 #include <span>

@@ -15,6 +15,7 @@
 #include "common/table_lookup.hpp"
 #include "common/table_reader.hpp"
 #include "tablegen/bridge_family.hpp"
+#include "tablegen/table_certify.hpp"
 #include "tablegen/table_generator.hpp"
 #include "tablegen/table_spec.hpp"
 #include "tablegen/table_writer.hpp"
@@ -226,4 +227,45 @@ TEST(TableCertificate, BoundIsTheWorstBoxNotTheSumOfAxisWorsts) {
   EXPECT_DOUBLE_EQ(c.bound_in(nu, nt, nr, 0, 1, 0, 2, 0, 2)[cf::kForce], 1e-4 + 1e-5);
   // The node box of u* 0..1, theta 0..1, r 0..1: the u* cell 0 (3e-3 at theta 0, r 1), r 1e-4, gap 2e-4.
   EXPECT_DOUBLE_EQ(c.bound_in(nu, nt, nr, 0, 2, 0, 2, 0, 2)[cf::kForce], 3e-3 + 1e-4 + 2e-4);
+}
+
+// An adaptive round's estimate compares the checks on every other node of the other axes: a subset
+// of the certificate's points, so each of its cells and its bound are at most the certificate's
+// (exact, cell by cell), from a quarter or so of the check curves.
+TEST(TableCertificate, EstimateOnEveryOtherNodeNeverExceedsTheCertificate) {
+  namespace tg = munsat::tablegen;
+  const tg::Grid g{{10.0, 20.0, 30.0, 40.0, 50.0}, {5.0, 12.0, 30.0, 80.0, 200.0}, {1.0, 1.6, 3.0}};
+  tg::CurveStore store(1e-10, 9);
+  std::vector<tg::CurveKey> nodes;
+  for (double th : g.theta_deg)
+    for (double u : g.ustar)
+      for (double r : g.r) nodes.push_back({th, u, r});
+  store.solve(nodes, tg::CurveStore::Kind::kNode, {});
+  munsat::TableMetadata meta;
+  meta.surface_tension = 0.073;
+  meta.rel_tol = 1e-10;
+  std::vector<std::string> problems;
+  const TableData t = tg::assemble_table(g, store, meta, problems);
+  ASSERT_TRUE(problems.empty());
+  const tg::GridSample sample = tg::every_other(g);
+  const auto some = tg::check_keys(g, sample), all = tg::check_keys(g);
+  EXPECT_LT(double(some.size()), 0.6 * double(all.size()));
+  store.solve(all, tg::CurveStore::Kind::kCheck, {});
+  TableCertificate::PerQuantity weight{};
+  weight[cf::kForce] = 1.0;
+  const tg::Certification full = tg::certify(t, g, store, weight), est = tg::certify(t, g, store, weight, sample);
+  ASSERT_TRUE(full.cert.present && est.cert.present);
+  std::size_t cells_below = 0;
+  for (std::size_t a = 0; a < cf::kNumAxes; ++a) {
+    ASSERT_EQ(est.cert.cells[a].size(), full.cert.cells[a].size());
+    for (std::size_t i = 0; i < full.cert.cells[a].size(); ++i) {
+      EXPECT_LE(est.cert.cells[a][i], full.cert.cells[a][i]) << cf::kAxisNames[a] << " " << i;
+      cells_below += est.cert.cells[a][i] < full.cert.cells[a][i];
+    }
+  }
+  EXPECT_GT(cells_below, 0u);  // the estimate skips nodes
+  for (std::size_t q = 0; q < cf::kNumQuantities; ++q) EXPECT_LE(est.cert.bound()[q], full.cert.bound()[q]);
+  for (std::size_t a = 0; a < 3; ++a)
+    for (std::size_t i = 0; i < full.cells[a].size(); ++i) EXPECT_LE(est.cells[a][i], full.cells[a][i]);
+  EXPECT_GT(full.cert.bound()[cf::kForce], 0.0);
 }

@@ -285,3 +285,24 @@ TEST(TableFile, WriteGoesThroughTmpAndRename) {
   EXPECT_THROW(munsat::tablegen::write_table(table(), "/nonexistent-dir/x.h5"), munsat::IoError);
   EXPECT_FALSE(fs::exists("/nonexistent-dir/x.h5"));
 }
+
+TEST(TableGenerate, FoldSlopeMatchesAForwardDifferenceOfTheNodes) {
+  // d F*/ds and d V*/ds at s = 0 (the fold) come from the fold's second difference of the gap;
+  // independent check: a 5-point forward difference (O(h^4)) of the values at s = 0, h, ..., 4h,
+  // h = 0.01 (truncation and the values' 1e-10 noise both below 1e-6 relative here; the 3-point
+  // difference converges as h^2 to the same slope). The tiny bridge (u* 5000, theta 64 deg:
+  // filling angle 0.14 deg at the fold) is where a step fixed in radians (1e-4) errs by 1e-3.
+  for (const munsat::tablegen::BridgeParameters par :
+       {munsat::tablegen::BridgeParameters{1.0, 64.0, 5000.0}, munsat::tablegen::BridgeParameters{1.5, 20.0, 10.0},
+        munsat::tablegen::BridgeParameters{10.0, 0.0, 1.0}}) {
+    const double h = 0.01;
+    const std::vector<double> s{0.0, h, 2 * h, 3 * h, 4 * h, 1.0};
+    const auto c = munsat::tablegen::solve_curve(par, 1e-10, s, {});
+    ASSERT_TRUE(c.problem.empty()) << c.problem;
+    for (const auto [q, dq] : {std::pair{ts::kForce, ts::kDForceDs}, std::pair{ts::kVolume, ts::kDVolumeDs}}) {
+      const double fd = (-25 * c.value(0, q) + 48 * c.value(1, q) - 36 * c.value(2, q) + 16 * c.value(3, q) -
+                         3 * c.value(4, q)) / (12 * h);
+      EXPECT_NEAR(c.value(0, dq), fd, 5e-6 * std::abs(fd)) << "u* " << par.ustar << " theta " << par.theta_deg << " q " << q;
+    }
+  }
+}

@@ -78,7 +78,13 @@ TableData assemble_table(const Grid& g, const CurveStore& store, const TableMeta
 // subset (an estimate of an adaptive round, every_other()). Empty: every node.
 struct GridSample {
   std::vector<char> theta, ustar, r;
-  bool full() const { return theta.empty(); }
+  // Whether some node of some axis is left out (an empty sample leaves none out).
+  bool skips_nodes() const {
+    for (const auto* axis : {&theta, &ustar, &r})
+      for (char picked : *axis)
+        if (!picked) return true;
+    return false;
+  }
 };
 // Every other node of each axis and its last one.
 GridSample every_other(const Grid& g);

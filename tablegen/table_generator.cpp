@@ -426,10 +426,7 @@ TableData generate_table(const TableSpec& spec, const GenerateOptions& opt, Gene
     bool estimated = false;
     if (adaptive) {
       const GridSample sample = every_other(g);
-      if (sample.theta.size() + sample.ustar.size() + sample.r.size() >
-          std::size_t(std::count(sample.theta.begin(), sample.theta.end(), 1) +
-                      std::count(sample.ustar.begin(), sample.ustar.end(), 1) +
-                      std::count(sample.r.begin(), sample.r.end(), 1))) {
+      if (sample.skips_nodes()) {
         Progress pe(opt.progress, fmt::format("round {}: estimate", round));
         store->solve(check_keys(g, sample), CurveStore::Kind::kCheck, std::ref(pe));
         c = certify(t, g, *store, weight, sample);

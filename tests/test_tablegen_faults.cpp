@@ -196,7 +196,9 @@ TEST(TablegenFaults, KilledGenerateLeavesNoFileUnderTheFinalName) {
       ++killed;
       // Under the final name there is nothing, or (a kill that landed after the atomic rename, the
       // table already complete) a whole, valid table: never a partial one.
-      if (fs::exists(out)) EXPECT_NO_THROW(munsat::TableFile t(out)) << "round " << round;
+      if (fs::exists(out)) {
+        EXPECT_NO_THROW(munsat::TableFile t(out)) << "round " << round;
+      }
     } else {
       EXPECT_EQ(status, 0);
       EXPECT_NO_THROW(munsat::TableFile t(out));  // completed: a whole, valid table

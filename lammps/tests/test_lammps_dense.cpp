@@ -152,7 +152,9 @@ TEST(LammpsDense, OnePassEqualsHybridOverlay) {
           dt = std::max(dt, std::abs(a[k][c + 3] - b[k][c + 3]));
         }
       ASSERT_GT(fmax, 0.0);
-      if (step > 0) ASSERT_GT(tmax, 0.0) << "the tangential springs act";
+      if (step > 0) {
+        ASSERT_GT(tmax, 0.0) << "the tangential springs act";
+      }
       EXPECT_LE(df, 1e-12 * fmax) << "forces at step " << step << ", " << what;
       EXPECT_LE(dt, 1e-12 * tmax) << "torques at step " << step << ", " << what;
       worst_f = std::max(worst_f, df / fmax);

@@ -136,6 +136,25 @@ TEST(PaperSmoke, SmokeSetRunsAndTable1LiesWithinPhysicalBounds) {
       "/usr/bin/python3",
       src + "/scripts/plot_paper.py " + parts.string() + " " + (s.out / "from_parts").string() + " --no-plots");
   ASSERT_EQ(replot_parts.exit_status, 0) << replot_parts.out << replot_parts.err;
+  // parts of different sets (here one part's set.json edited) are refused, naming the file, and
+  // nothing is written
+  const fs::path mixed = s.out / "parts_mixed";
+  fs::remove_all(mixed);
+  fs::copy(parts, mixed);
+  const auto edit = munsat::testing::run_cli(
+      "/usr/bin/python3",
+      "-c \"import io, sys, tarfile; p = sys.argv[1]; t = tarfile.open(p); m = [(i, t.extractfile(i).read()) for i in "
+      "t.getmembers()]; t.close(); w = tarfile.open(p, 'w:xz'); [(setattr(i, 'size', len(d + b' ')), "
+      "w.addfile(i, io.BytesIO(d + b' '))) if i.name == 'set.json' else w.addfile(i, io.BytesIO(d)) for i, d in m]; "
+      "w.close()\" " + (mixed / "seed1_loose.tar.xz").string());
+  ASSERT_EQ(edit.exit_status, 0) << edit.err;
+  const auto replot_mixed = munsat::testing::run_cli(
+      "/usr/bin/python3",
+      src + "/scripts/plot_paper.py " + mixed.string() + " " + (s.out / "from_mixed").string() + " --no-plots");
+  EXPECT_NE(replot_mixed.exit_status, 0);
+  EXPECT_NE(replot_mixed.err.find("set.json differs from the one another part holds"), std::string::npos)
+      << replot_mixed.err;
+  EXPECT_FALSE(fs::exists(s.out / "from_mixed"));
   for (const char* f : {"table1.md", "summary.json"}) {
     const std::string direct = munsat::testing::slurp(s.out / "results" / f);
     EXPECT_FALSE(direct.empty()) << f;

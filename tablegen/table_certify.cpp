@@ -233,10 +233,9 @@ GridSample every_other(const Grid& g) {
 namespace {
 // The nodes of one axis a check uses.
 std::vector<double> sampled(const std::vector<double>& axis, const std::vector<char>& pick) {
-  if (pick.empty()) return axis;
   std::vector<double> out;
   for (std::size_t i = 0; i < axis.size(); ++i)
-    if (pick[i]) out.push_back(axis[i]);
+    if (GridSample::picked(pick, i)) out.push_back(axis[i]);
   return out;
 }
 }  // namespace
@@ -311,7 +310,7 @@ Certification certify(const TableData& t, const Grid& g, const CurveStore& store
   std::vector<Task> tasks;
   for (std::size_t i = 0; i < pt.size(); ++i)
     for (double x : pt[i]) tasks.push_back({cf::kTheta, i, x, 0});
-  auto in_sample = [](const std::vector<char>& pick, std::size_t i) { return pick.empty() || pick[i] != 0; };
+  const auto in_sample = &GridSample::picked;
   for (std::size_t it = 0; it < nt; ++it) {
     if (!in_sample(sample.theta, it)) continue;
     for (std::size_t i = 0; i < pu.size(); ++i)

@@ -78,6 +78,8 @@ TableData assemble_table(const Grid& g, const CurveStore& store, const TableMeta
 // subset (an estimate of an adaptive round, every_other()). Empty: every node.
 struct GridSample {
   std::vector<char> theta, ustar, r;
+  // Whether node i of an axis with this pick list is used (an empty list uses every node).
+  static bool picked(const std::vector<char>& pick, std::size_t i) { return pick.empty() || pick[i] != 0; }
   // Whether some node of some axis is left out (an empty sample leaves none out).
   bool skips_nodes() const {
     for (const auto* axis : {&theta, &ustar, &r})

@@ -311,10 +311,11 @@ class Progress {
 // Cell i of the current axis has error ratio rho_i (its worst error over the refined quantities
 // and the nodes of the other axes, over the axis' share of the tolerance). The 6-point Lagrange
 // error falls as h^6, so the cell wants (rho_i / cell_target)^(1/6) cells of the next axis in
-// its place (cell_target: kDesignTarget after a certificate, kEstimateTarget after an estimate,
-// times the share kappa of generate_table) (at most 4, at least 1/2: the h^6 model is trusted over a factor of 2 to 4 only);
-// that node density is graded (neighbouring densities within kMaxGrading: a stencil over cells of
-// very different sizes loses its order) and the nodes are placed at equal steps of its integral.
+// its place, at most 4 and at least 1/2 (the h^6 model is trusted over a factor of 2 to 4 only).
+// cell_target is kDesignTarget after a certificate, kEstimateTarget after an estimate, times the
+// share kappa of generate_table. The node density is graded (neighbouring densities within
+// kMaxGrading: a stencil over cells of very different sizes loses its order) and the nodes are
+// placed at equal steps of its integral.
 // The ends of the axis stay. The nodes move (the axis is designed again, not subdivided), so a
 // grid converges to about the fewest nodes its error allows rather than doubling cells.
 constexpr double kDesignTarget = 0.7;
@@ -420,6 +421,11 @@ TableData generate_table(const TableSpec& spec, const GenerateOptions& opt, Gene
       for (int q : refined) ok = ok && bound[std::size_t(q)] <= tol;
       return ok;
     };
+    auto report = [&](const char* what, const char* note) {
+      if (opt.progress)
+        std::fprintf(stderr, "round %d: grid u* %zu x theta %zu x r %zu x gap %zu, %s %s%s\n", round, g.ustar.size(),
+                     g.theta_deg.size(), g.r.size(), n_gap, what, certificate_text(c.cert.bound()).c_str(), note);
+    };
     // An adaptive round first estimates its error on every other node of each axis (a quarter of
     // the check curves). The estimate's errors are at most the certificate's, so a round it fails
     // is designed anew from it without the full certificate; one it passes is certified in full.
@@ -431,10 +437,7 @@ TableData generate_table(const TableSpec& spec, const GenerateOptions& opt, Gene
         store->solve(check_keys(g, sample), CurveStore::Kind::kCheck, std::ref(pe));
         c = certify(t, g, *store, weight, sample);
         estimated = c.cert.present && !meets(c.cert);
-        if (estimated && opt.progress)
-          std::fprintf(stderr, "round %d: grid u* %zu x theta %zu x r %zu x gap %zu, estimated %s (every other node)\n",
-                       round, g.ustar.size(), g.theta_deg.size(), g.r.size(), n_gap,
-                       certificate_text(c.cert.bound()).c_str());
+        if (estimated) report("estimated", " (every other node)");
       }
     }
     if (!estimated) {
@@ -442,9 +445,7 @@ TableData generate_table(const TableSpec& spec, const GenerateOptions& opt, Gene
       store->solve(check_keys(g), CurveStore::Kind::kCheck, std::ref(p2));
       c = certify(t, g, *store, weight);
       if (!adaptive || !c.cert.present) break;
-      if (opt.progress)
-        std::fprintf(stderr, "round %d: grid u* %zu x theta %zu x r %zu x gap %zu, certified %s\n", round,
-                     g.ustar.size(), g.theta_deg.size(), g.r.size(), n_gap, certificate_text(c.cert.bound()).c_str());
+      report("certified", "");
       if (meets(c.cert)) break;
     }
     // The worst box holds the worst cells of some axes only: the design lets each axis' cells err

@@ -159,7 +159,7 @@ void Engine::compute_forces() {
 }
 
 void Engine::integrate() {
-  max_disp = Integrator::step(p, pairs, forces_, H, L, dt, par.damping, kin_);
+  max_disp = Integrator::step(p, pairs, forces_, H, L, dt, par.damping, par.orientations, kin_);
   time += dt;
   ++step;
 }

@@ -36,6 +36,7 @@ struct EngineParams {
   double dt_fixed = 0.0;      // > 0 overrides the automatic step
   double skin_factor = 0.2;   // skin = skin_factor * mean radius
   double gap = 0.0;           // interaction range beyond contact (m), integrator.interaction_gap
+  bool orientations = false;  // integrate the spheres' orientations (output.orientations)
   ContactChoice contact;      // the contact laws and their [material] values (young, stiffness_ratio above)
 };
 

@@ -24,6 +24,10 @@ namespace munsat::runtime {
 namespace force_pass_detail {
 
 constexpr int kBlock = 64;
+// Software prefetch distance, in pairs, for each pair's partner sphere. Once the sphere arrays
+// outgrow the caches (10^5 spheres and more) the partners' lines come from memory; requested this
+// far ahead they arrive in time (ns per contact-step at 1.25e6 spheres: bench/results/scaling.md).
+constexpr std::size_t kPartnerAhead = 32;
 struct alignas(64) Block {
   // inputs (gathered by the pair pass)
   alignas(64) double lx[kBlock], ly[kBlock], lz[kBlock], d2[kBlock], rs[kBlock];
@@ -379,11 +383,20 @@ struct PairPass {
       form_on_contact = model.capillary.form_on_contact;
       lookup = model.capillary.lookup;
     }
+    const PackedVelocity* __restrict vel = flush.vel;
+    const SphereLoad* __restrict load = flush.loads;
+    const std::size_t k_last = pairs.partner.empty() ? 0 : pairs.partner.size() - 1;
     int cnt = w.cnt;
     for (std::size_t i = a0; i < a1; ++i) {
       const PackedPosition Pi = pos[i];
       const std::size_t kb = static_cast<std::size_t>(ioff[i]), ke = static_cast<std::size_t>(ioff[i + 1]);
       for (std::size_t k = kb; k < ke; ++k) {
+        {  // the partner kPartnerAhead pairs on: its kinematics (here and at the flush) and its load
+          const int ja = partner[std::min(k + force_pass_detail::kPartnerAhead, k_last)].j;
+          __builtin_prefetch(pos + ja);
+          __builtin_prefetch(vel + ja);
+          __builtin_prefetch(load + ja, 1);
+        }
         const Pairs::PartnerImage jk = partner[k];
         const int j = jk.j;
         const PackedPosition Pj = pos[j];

@@ -27,6 +27,7 @@ struct alignas(64) Tile {
   alignas(64) double d2[kTile];
 };
 inline double sgn(double x) { return static_cast<double>((x > 0.0) - (x < 0.0)); }
+template <bool Orient>
 inline __attribute__((always_inline)) void tile_body(Tile& tl, int cnt, const IntegConsts& c,
     double* __restrict v0, double* __restrict v1, double* __restrict v2,
     double* __restrict w0, double* __restrict w1, double* __restrict w2,
@@ -67,16 +68,18 @@ inline __attribute__((always_inline)) void tile_body(Tile& tl, int cnt, const In
     const double x0 = n00 * d0 + n01 * d1 + n02 * d2_, x1 = n10 * d0 + n11 * d1 + n12 * d2_,
                  x2 = n20 * d0 + n21 * d1 + n22 * d2_;
     tl.d2[i] = x0 * x0 + x1 * x1 + x2 * x2;
-    // orientation: first-order quaternion update q += dt/2 (0, w) q, renormalised by one Newton
-    // step of 1/sqrt (|q| stays 1 to O(dt^4 w^4))
-    const double aw = q0[i], ax = q1[i], ay = q2[i], az = q3[i];
-    const double bx = hdt * ww[0], by = hdt * ww[1], bz = hdt * ww[2];
-    const double qw = aw - bx * ax - by * ay - bz * az;
-    const double qx = ax + bx * aw + by * az - bz * ay;
-    const double qy = ay - bx * az + by * aw + bz * ax;
-    const double qz = az + bx * ay - by * ax + bz * aw;
-    const double qn = 0.5 * (3.0 - (qw * qw + qx * qx + qy * qy + qz * qz));
-    q0[i] = qw * qn; q1[i] = qx * qn; q2[i] = qy * qn; q3[i] = qz * qn;
+    if constexpr (Orient) {
+      // orientation (output.orientations): first-order quaternion update q += dt/2 (0, w) q,
+      // renormalised by one Newton step of 1/sqrt (|q| stays 1 to O(dt^4 w^4))
+      const double aw = q0[i], ax = q1[i], ay = q2[i], az = q3[i];
+      const double bx = hdt * ww[0], by = hdt * ww[1], bz = hdt * ww[2];
+      const double qw = aw - bx * ax - by * ay - bz * az;
+      const double qx = ax + bx * aw + by * az - bz * ay;
+      const double qy = ay - bx * az + by * aw + bz * ax;
+      const double qz = az + bx * ay - by * ax + bz * aw;
+      const double qn = 0.5 * (3.0 - (qw * qw + qx * qx + qy * qy + qz * qz));
+      q0[i] = qw * qn; q1[i] = qx * qn; q2[i] = qy * qn; q3[i] = qz * qn;
+    }
   }
 }
 #define MUNSAT_TILE_ARGS Tile& tl, int cnt, const IntegConsts& c, double* v0, double* v1, double* v2, \
@@ -84,13 +87,15 @@ inline __attribute__((always_inline)) void tile_body(Tile& tl, int cnt, const In
     const double* r1, const double* r2, double* q0, double* q1, double* q2, double* q3, const double* IM, \
     const double* II
 #define MUNSAT_TILE_CALL tl, cnt, c, v0, v1, v2, w0, w1, w2, s0p, s1p, s2p, r0, r1, r2, q0, q1, q2, q3, IM, II
-void tile_default(MUNSAT_TILE_ARGS) { tile_body(MUNSAT_TILE_CALL); }
+template <bool Orient> void tile_default(MUNSAT_TILE_ARGS) { tile_body<Orient>(MUNSAT_TILE_CALL); }
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
-__attribute__((target("sse4.2,popcnt"))) void tile_sse42(MUNSAT_TILE_ARGS) { tile_body(MUNSAT_TILE_CALL); }
-__attribute__((target("avx2"))) void tile_avx2(MUNSAT_TILE_ARGS) { tile_body(MUNSAT_TILE_CALL); }
+template <bool Orient>
+__attribute__((target("sse4.2,popcnt"))) void tile_sse42(MUNSAT_TILE_ARGS) { tile_body<Orient>(MUNSAT_TILE_CALL); }
+template <bool Orient>
+__attribute__((target("avx2"))) void tile_avx2(MUNSAT_TILE_ARGS) { tile_body<Orient>(MUNSAT_TILE_CALL); }
 #else
-void tile_sse42(MUNSAT_TILE_ARGS) { tile_body(MUNSAT_TILE_CALL); }
-void tile_avx2(MUNSAT_TILE_ARGS) { tile_body(MUNSAT_TILE_CALL); }
+template <bool Orient> void tile_sse42(MUNSAT_TILE_ARGS) { tile_body<Orient>(MUNSAT_TILE_CALL); }
+template <bool Orient> void tile_avx2(MUNSAT_TILE_ARGS) { tile_body<Orient>(MUNSAT_TILE_CALL); }
 #endif
 using TileFn = void (*)(MUNSAT_TILE_ARGS);
 #undef MUNSAT_TILE_ARGS
@@ -115,7 +120,7 @@ void load_tile(Tile& tl, std::size_t i0, std::size_t i1, ForcesAt at, const Part
 }  // namespace
 
 double Integrator::step(Particles& p, const Pairs& pairs, const ForcePass& forces, Mat3& H, const Mat3& L, double dt,
-                        double damping, KinematicsSnapshot& kin) {
+                        double damping, bool orientations, KinematicsSnapshot& kin) {
   const std::size_t n = p.size();
   const Mat3 Hn = (Mat3::Identity() + L * dt) * H;
   const Mat3 Hi = Hn.inverse();
@@ -138,7 +143,8 @@ double Integrator::step(Particles& p, const Pairs& pairs, const ForcePass& force
   const ForcesAt at = forces.loads.size() == n ? forces.forces_at : ForcesAt::kParticles;
   const SphereLoad* __restrict loads = forces.loads.data();
   const int simd = simd_level();
-  const TileFn tile = simd == 2 ? tile_avx2 : simd == 1 ? tile_sse42 : tile_default;
+  const TileFn tile = orientations ? (simd == 2 ? tile_avx2<true> : simd == 1 ? tile_sse42<true> : tile_default<true>)
+                                    : (simd == 2 ? tile_avx2<false> : simd == 1 ? tile_sse42<false> : tile_default<false>);
   // the same chunks per thread as the force pass (split_chunks): each thread moves the spheres
   // whose forces it summed, and its caches keep them for the next force pass
   const auto weights = chunk_weights(pairs);

@@ -55,6 +55,7 @@ Runner::Runner(Scene scene, RunOptions o) : sc(std::move(scene)), opt(std::move(
   ep.dt_fixed = sc.dt;
   ep.skin_factor = sc.skin_factor;
   ep.gap = sc.interaction_gap;
+  ep.orientations = sc.orientations;
   ep.contact = sc.contact;
   eng.set_params(ep);
   if (!sc.positions.empty()) init_particles();

@@ -401,11 +401,12 @@ Scene parse_scene(const std::string& text, const std::string& source,
     sc.hdf5 = r.str("hdf5", sc.hdf5);
     sc.every = r.integer("every", sc.every, 1, INT64_MAX, "an integer >= 1 (steps)");
     sc.vtk_every = r.integer("vtk_every", sc.vtk_every, 0, INT64_MAX, "0 (off) or >= 1 (steps)");
+    sc.orientations = r.boolean("orientations", sc.orientations);
     sc.checkpoint = r.str("checkpoint", sc.checkpoint);
     sc.checkpoint_every = r.integer("checkpoint_every", sc.checkpoint_every, 0, INT64_MAX, "0 (at the end only) or >= 1");
     sc.progress_interval = r.num("progress_interval", sc.progress_interval, 0, 1e300, true, true, ">= 0 (s); 0 = off");
     if (r.get("near_range")) sc.near_range = r.num("near_range", 0.0, 0, 1, true, true, "[0, 1] (gap over R_i + R_j)");
-    r.finish("dir, csv, hdf5, every, vtk_every, checkpoint, checkpoint_every, progress_interval, near_range");
+    r.finish("dir, csv, hdf5, every, vtk_every, orientations, checkpoint, checkpoint_every, progress_interval, near_range");
   }
   if (const toml::node* n = root.get("stage")) {
     const toml::array* a = n->as_array();

@@ -79,6 +79,7 @@ struct Scene {
   std::string hdf5;  // "" = none
   std::int64_t every = 1000;
   std::int64_t vtk_every = 0;
+  bool orientations = false;  // integrate orientations and write them to the VTK frames
   std::string checkpoint = "checkpoint.bin";
   std::int64_t checkpoint_every = 0;
   double progress_interval = 1.0;

@@ -93,6 +93,11 @@ void write_particles(const std::string& path, const Engine& eng, const std::vect
     o << "</DataArray><DataArray type=\"Float64\" Name=\"capillary_force\" NumberOfComponents=\"3\" format=\"ascii\">\n";
     for (const Vec3& f : fcap) o << vec3(f[0], f[1], f[2]);
   }
+  if (eng.par.orientations) {  // unit quaternion (w, x, y, z)
+    o << "</DataArray><DataArray type=\"Float64\" Name=\"orientation\" NumberOfComponents=\"4\" format=\"ascii\">\n";
+    for (std::size_t k = 0; k < n; ++k)
+      o << fmt::format("{:.9g} {:.9g} {:.9g} {:.9g}\n", eng.p.q[0][k], eng.p.q[1][k], eng.p.q[2][k], eng.p.q[3][k]);
+  }
   o << "</DataArray></PointData>\n</Piece></UnstructuredGrid></VTKFile>\n";
   write_file_atomically(path, o.str());
 }

@@ -214,3 +214,40 @@ TEST(RuntimePhysics, PureAffineDeformationMovesParticlesWithTheCell) {
     EXPECT_EQ(e.p.v[0][k], 0.0);
   }
 }
+
+TEST(RuntimePhysics, OrientationOfAFreelySpinningSphereFollowsTheExactRotation) {
+  // A lone sphere spinning at a constant w (no contact, no torque): with output.orientations its
+  // quaternion after time t is the rotation by |w| t about w, q = (cos(|w| t / 2), sin(|w| t / 2) w/|w|).
+  // The first-order update turns by 2 atan(|w| dt / 2) per step: N (|w| dt)^3 / 12 short of |w| t.
+  // Without the option nothing integrates it: it stays the identity and the motion is the same.
+  const double r = 1e-3, dt = 1e-5;
+  const Vec3 w(30.0, -60.0, 20.0);  // |w| = 70 rad/s
+  const int steps = 10000;           // |w| t = 7 rad
+  std::vector<Vec3> finals;
+  for (const bool track : {true, false}) {
+    EngineParams ep;
+    ep.dt_fixed = dt;
+    ep.damping = 0.2;  // Cundall damping acts through torques only: none here
+    ep.orientations = track;
+    Engine e = munsat::testing::engine_in_cell(ep, Vec3(0.02, 0.02, 0.02), {Vec3(0.01, 0.01, 0.01)}, {r});
+    for (int d = 0; d < 3; ++d) e.p.w[d][0] = w[d];
+    for (int s = 0; s < steps; ++s) e.advance();
+    const double ang = w.norm() * dt * steps, half = 0.5 * ang;
+    const Vec3 axis = w.normalized();
+    const double exact[4] = {std::cos(half), std::sin(half) * axis[0], std::sin(half) * axis[1],
+                             std::sin(half) * axis[2]};
+    const double lag = steps * std::pow(w.norm() * dt, 3) / 12.0;  // 2.9e-6 rad
+    for (int d = 0; d < 4; ++d) {
+      if (track) EXPECT_NEAR(e.p.q[d][0], exact[d], 2.0 * lag) << "component " << d;
+      else EXPECT_EQ(e.p.q[d][0], d == 0 ? 1.0 : 0.0) << "component " << d;
+    }
+    if (track) {
+      const double norm2 = e.p.q[0][0] * e.p.q[0][0] + e.p.q[1][0] * e.p.q[1][0] + e.p.q[2][0] * e.p.q[2][0] +
+                           e.p.q[3][0] * e.p.q[3][0];
+      EXPECT_NEAR(norm2, 1.0, 1e-12);
+    }
+    finals.emplace_back(e.p.w[0][0], e.p.w[1][0], e.p.w[2][0]);
+  }
+  EXPECT_EQ(finals[0], finals[1]);
+  EXPECT_EQ(finals[0], w);
+}

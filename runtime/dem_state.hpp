@@ -57,11 +57,10 @@ struct Pairs {
   }
   void size_wet() { capillary.resize(size()); }  // new entries: no bridge
   void size_rolling() { for (auto& c : rolling) c.resize(size(), 0.0); }
-  // per-step outputs, one cache line per pair for the gather (zero for pairs not in contact)
-  struct alignas(64) Out {
+  // per-pair outputs of the last pass with sums, for the contact output (VTK, Python): zero for
+  // pairs not in contact (half a cache line per pair: written by every pass with sums)
+  struct alignas(32) Out {
     double fx = 0, fy = 0, fz = 0;  // total force on j (normal + shear)
-    double cx = 0, cy = 0, cz = 0;  // n x F_s (torques: -(r - h) c on both spheres)
-    double h = 0;                   // half overlap
     double fn = 0;                  // normal force magnitude
   };
   std::vector<Out> out;

@@ -326,7 +326,7 @@ struct BlockFlush {
     }
     if constexpr (Stress) {  // (Pairs::out is read only after a pass with the sums: output, VTK)
       Pairs::Out o;
-      o.fx = fx; o.fy = fy; o.fz = fz; o.cx = cx; o.cy = cy; o.cz = cz; o.h = h; o.fn = fnm;
+      o.fx = fx; o.fy = fy; o.fz = fz; o.fn = fnm;
       pairs.out[k] = o;
       const double kn = Model::normal_type::stiffness(pairs.kn[k], 2.0 * h);
       const double fcap = blk.fcap[m];

@@ -58,6 +58,9 @@ class Engine {
   double unbalanced = 0.0;   // mean |F_i| / mean |f_c| (YADE's unbalancedForce)
   double max_disp = 0.0;     // max fluctuating displacement since the last build (+inf when one is not finite)
   bool want_sums = true;     // compute the stress / stiffness / unbalanced-force sums in the next force passes
+  // a pass with sums also writes p.f / p.t (off: written by materialize_forces, before a list
+  // build and for output; the trajectory is the same either way)
+  bool want_particle_forces = true;
   double list_r_max = 0.0, list_skin = 0.0;  // r_max and skin at the last list build (checkpointed)
   double list_r_min = 0.0;  // r_min at the last list build (from the radii on restore; the health check)
 
@@ -86,6 +89,8 @@ class Engine {
   Vec3 position(std::size_t k) const { return H * Vec3(p.s[0][k], p.s[1][k], p.s[2][k]); }
   // Forces for the current configuration (rebuilds the list if needed); fills sums if want_sums.
   void compute_forces();
+  // Makes p.f / p.t the forces of the last pass (they may be kept in the force pass's loads only).
+  void materialize_forces() { forces_.materialize(p, pairs); }
   // Advances velocities, the cell (with L) and the positions by dt.
   void integrate();
   // compute_forces + integrate, with the velocity gradient unchanged.

@@ -59,6 +59,7 @@ inline SphereLoad with_boundary_pairs(SphereLoad A, std::size_t i, const Pairs& 
 enum class ForcesAt {
   kParticles,            // in Particles::f / t
   kParticlesAndLoads,    // there and in ForcePass::loads (a pass with sums)
+  kLoads,                // only in loads, complete (a pass with sums and particle_forces off)
   kLoadsWithoutBoundary  // only in loads, without the boundary pairs (a pass without sums: the
                          // integrator adds them while it reads the forces)
 };
@@ -74,6 +75,9 @@ class ForcePass {
  public:
   std::vector<SphereLoad> loads;
   ForcesAt forces_at = ForcesAt::kParticles;
+  // A pass with sums also writes Particles::f / t; without, they are written when needed
+  // (materialize). Either way the integrator reads the same totals.
+  bool particle_forces = true;
 
   // Forces of every pair with the selected laws; `capillary` null for a dry scene. Fills sums
   // and unbalanced when want_sums. Errors inside the parallel region (a capillary lookup that

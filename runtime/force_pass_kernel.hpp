@@ -460,15 +460,17 @@ struct PairPass {
 };
 
 // The boundary pairs' contributions in CSR order added to the spheres of chunks [a0, a1), the
-// totals written to Particles::f / t; returns the sum of |F_i| (unbalanced force).
+// totals also written to Particles::f / t when asked; returns the sum of |F_i| (unbalanced force).
 inline double add_boundary_pairs(std::size_t a0, std::size_t a1, const Pairs& pairs, SphereLoad* __restrict loads,
-                                 Particles& p) {
+                                 Particles& p, bool particle_forces) {
   double u = 0.0;
   for (std::size_t i = a0; i < a1; ++i) {
     const SphereLoad A = with_boundary_pairs(loads[i], i, pairs);
     loads[i] = A;
-    p.f[0][i] = A.fx; p.f[1][i] = A.fy; p.f[2][i] = A.fz;
-    p.t[0][i] = A.tx; p.t[1][i] = A.ty; p.t[2][i] = A.tz;
+    if (particle_forces) {
+      p.f[0][i] = A.fx; p.f[1][i] = A.fy; p.f[2][i] = A.fz;
+      p.t[0][i] = A.tx; p.t[1][i] = A.ty; p.t[2][i] = A.tz;
+    }
     u += std::sqrt(A.fx * A.fx + A.fy * A.fy + A.fz * A.fz);
   }
   return u;
@@ -498,6 +500,7 @@ void ForcePass::kernel(const Model& model, Particles& p, Pairs& pairs, const Cel
   const PairPass<Model, Stress, Diag> pass{
       model, pairs, KP, {H(0, 0), H(0, 1), H(0, 2), H(1, 0), H(1, 1), H(1, 2), H(2, 0), H(2, 1), H(2, 2)}};
   const auto weights = chunk_weights(pairs);
+  const bool write_particles = particle_forces;
 #pragma omp parallel if (n > 1000)
   {
     const ChunkRange mine = split_chunks<kPartChunks>(weights, omp_get_num_threads(), omp_get_thread_num());
@@ -530,13 +533,13 @@ void ForcePass::kernel(const Model& model, Particles& p, Pairs& pairs, const Cel
 #pragma omp barrier
       for (int qc = 0; qc < mine.count; ++qc) {
         const int ch = (mine.first + qc) % kPartChunks;
-        unb[ch] = add_boundary_pairs(n * ch / kPartChunks, n * (ch + 1) / kPartChunks, pairs, LD, p);
+        unb[ch] = add_boundary_pairs(n * ch / kPartChunks, n * (ch + 1) / kPartChunks, pairs, LD, p, write_particles);
       }
     }
   }
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
-  forces_at = Stress ? ForcesAt::kParticlesAndLoads : ForcesAt::kLoadsWithoutBoundary;
+  forces_at = !Stress ? ForcesAt::kLoadsWithoutBoundary : write_particles ? ForcesAt::kParticlesAndLoads : ForcesAt::kLoads;
   if constexpr (Stress) {
     Sums s;
     const double iv = 1.0 / std::abs(H.determinant());

@@ -283,7 +283,10 @@ std::unique_ptr<Runner> Runner::from_checkpoint(const std::string& path, const s
   return r;
 }
 
-void Runner::write_vtk() { write_vtk_frame(eng, wet_ != nullptr, sc.out_dir, vtk_frame++, frame_times); }
+void Runner::write_vtk() {
+  eng.materialize_forces();
+  write_vtk_frame(eng, wet_ != nullptr, sc.out_dir, vtk_frame++, frame_times);
+}
 
 void Runner::export_packing(const std::string& path) const {
   std::ostringstream o;
@@ -402,6 +405,7 @@ int Runner::run() {
     const bool vtk = sc.vtk_every > 0 && eng.step % sc.vtk_every == 0;
     const bool strain_end = strain_target_reached(*s) || st.stage_step >= s->max_steps;
     eng.want_sums = is_servo(s->type) || meas || strain_end || vtk;
+    eng.want_particle_forces = vtk;  // only the VTK frames read p.f (write_vtk materializes them otherwise)
     eng.compute_forces();
     if (meas) write_row(measure());
     if (vtk) write_vtk();

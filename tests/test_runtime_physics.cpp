@@ -251,3 +251,43 @@ TEST(RuntimePhysics, OrientationOfAFreelySpinningSphereFollowsTheExactRotation) 
   EXPECT_EQ(finals[0], finals[1]);
   EXPECT_EQ(finals[0], w);
 }
+
+TEST(RuntimePhysics, ForcesKeptInTheLoadsAreTheParticleForcesOnceMaterialized) {
+  // A compressed cubic lattice of 64 spheres with a little disorder, stepped with the stress sums
+  // on: once writing p.f / p.t in every pass, once leaving the totals in the force pass's loads.
+  // The trajectories are bitwise the same and materialize_forces() gives the same p.f / p.t.
+  const double r = 1e-3, a = 1.96e-3;  // spacing below 2 r: every neighbour in contact
+  std::vector<Vec3> x;
+  std::vector<double> radii;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j)
+      for (int k = 0; k < 4; ++k) {
+        const double jitter = 1e-5 * std::sin(1.0 + i + 3.0 * j + 7.0 * k);
+        x.emplace_back((i + 0.5) * a + jitter, (j + 0.5) * a - jitter, (k + 0.5) * a + 0.5 * jitter);
+        radii.push_back(r * (1.0 + 0.02 * std::cos(2.0 * i + j + 5.0 * k)));
+      }
+  Engine e1 = make(Vec3(4 * a, 4 * a, 4 * a), x, radii, 0.2);
+  Engine e2 = make(Vec3(4 * a, 4 * a, 4 * a), x, radii, 0.2);
+  e1.want_sums = e2.want_sums = true;
+  e1.want_particle_forces = true;
+  e2.want_particle_forces = false;
+  for (int s = 0; s < 200; ++s) {
+    e1.advance();
+    e2.advance();
+  }
+  e1.compute_forces();
+  e2.compute_forces();
+  ASSERT_GT(e1.sums.n_contacts, 100);
+  EXPECT_EQ(e1.unbalanced, e2.unbalanced);
+  EXPECT_EQ(e1.sums.sigma, e2.sums.sigma);
+  e2.materialize_forces();
+  for (int d = 0; d < 3; ++d) {
+    EXPECT_TRUE(e1.p.s[d] == e2.p.s[d]) << "positions " << d;
+    EXPECT_TRUE(e1.p.f[d] == e2.p.f[d]) << "forces " << d;
+    EXPECT_TRUE(e1.p.t[d] == e2.p.t[d]) << "torques " << d;
+  }
+  double fmax = 0.0;
+  for (int d = 0; d < 3; ++d)
+    for (double f : e1.p.f[d]) fmax = std::max(fmax, std::abs(f));
+  EXPECT_GT(fmax, 0.0);
+}

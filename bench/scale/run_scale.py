@@ -112,6 +112,7 @@ def main():
     ap.add_argument("--results", default=os.path.join(ROOT, "bench", "results"))
     ap.add_argument("--chart-only", action="store_true",
                     help="draw RESULTS/scaling.png from RESULTS/scaling.csv of an earlier run (no runs)")
+    ap.add_argument("--chart-title", default="from scaling.csv", help="with --chart-only: the chart's title")
     if "--chart-only" in sys.argv:
         a, _ = ap.parse_known_args([x for x in sys.argv[1:] if x != "--chart-only"] + ["--munsat", "-", "--packing10k",
                                    "-", "--table", "-"])
@@ -125,7 +126,7 @@ def main():
                 rows.append(row)
         states = sorted({r["state"] for r in rows}, key=["dry", "wet"].index)
         threads = sorted({r["threads"] for r in rows})
-        draw_chart(rows, states, threads, os.path.join(a.results, "scaling.png"), "from scaling.csv")
+        draw_chart(rows, states, threads, os.path.join(a.results, "scaling.png"), a.chart_title)
         return
     a = ap.parse_args()
     for key in ("munsat", "packing10k", "table", "work", "results"):

@@ -45,6 +45,7 @@ Runner::Runner(Scene scene, RunOptions o) : sc(std::move(scene)), opt(std::move(
   };
   resolve(sc.out_dir);
   resolve(sc.table);
+  eng.want_particle_forces = false;  // only the VTK frames read p.f: write_vtk materializes them
   EngineParams ep;
   ep.density = sc.density;
   ep.young = sc.young;
@@ -405,7 +406,6 @@ int Runner::run() {
     const bool vtk = sc.vtk_every > 0 && eng.step % sc.vtk_every == 0;
     const bool strain_end = strain_target_reached(*s) || st.stage_step >= s->max_steps;
     eng.want_sums = is_servo(s->type) || meas || strain_end || vtk;
-    eng.want_particle_forces = vtk;  // only the VTK frames read p.f (write_vtk materializes them otherwise)
     eng.compute_forces();
     if (meas) write_row(measure());
     if (vtk) write_vtk();

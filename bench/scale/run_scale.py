@@ -97,10 +97,10 @@ def draw_chart(rows, states, threads, chart, title):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--munsat", required=True)
-    ap.add_argument("--packing10k", required=True, help="bench/dem/prepare.toml's packing (--export-packing)")
+    ap.add_argument("--munsat")
+    ap.add_argument("--packing10k", help="bench/dem/prepare.toml's packing (--export-packing)")
     ap.add_argument("--packing1k", default="", help="the same with particles.count = 1000 (optional)")
-    ap.add_argument("--table", required=True, help="capillary table (munsat-tablegen generate, tables/water_glass.toml)")
+    ap.add_argument("--table", help="capillary table (munsat-tablegen generate, tables/water_glass.toml)")
     ap.add_argument("--tiles", default="1,2,3,4,5")
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--states", default="dry,wet")
@@ -113,9 +113,8 @@ def main():
     ap.add_argument("--chart-only", action="store_true",
                     help="draw RESULTS/scaling.png from RESULTS/scaling.csv of an earlier run (no runs)")
     ap.add_argument("--chart-title", default="from scaling.csv", help="with --chart-only: the chart's title")
-    if "--chart-only" in sys.argv:
-        a, _ = ap.parse_known_args([x for x in sys.argv[1:] if x != "--chart-only"] + ["--munsat", "-", "--packing10k",
-                                   "-", "--table", "-"])
+    a = ap.parse_args()
+    if a.chart_only:
         with open(os.path.join(a.results, "scaling.csv")) as f:
             rows = []
             for r in csv.DictReader(f):
@@ -128,7 +127,9 @@ def main():
         threads = sorted({r["threads"] for r in rows})
         draw_chart(rows, states, threads, os.path.join(a.results, "scaling.png"), a.chart_title)
         return
-    a = ap.parse_args()
+    missing = [f"--{k}" for k in ("munsat", "packing10k", "table") if not getattr(a, k)]
+    if missing:
+        ap.error("the following arguments are required: " + ", ".join(missing))
     for key in ("munsat", "packing10k", "table", "work", "results"):
         setattr(a, key, os.path.abspath(getattr(a, key)))
     if a.packing1k:

@@ -156,6 +156,7 @@ void Engine::compute_forces() {
   if (wet && pairs.capillary.size() != pairs.size())
     throw std::logic_error("wet pair state not sized (WetCoupling::attach)");
   forces_.particle_forces = want_particle_forces;
+  forces_.pair_forces = want_pair_forces;
   forces_.run(laws_, wet ? &capillary_ : nullptr, want_sums, p, pairs, CellMotion{H, L, dt}, kin_, sums, unbalanced);
 }
 

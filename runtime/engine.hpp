@@ -61,6 +61,9 @@ class Engine {
   // a pass with sums also writes p.f / p.t (off: written by materialize_forces, before a list
   // build and for output; the trajectory is the same either way)
   bool want_particle_forces = true;
+  // a pass with sums also writes each contact's force (Pairs::out: VTK frames, the Python final
+  // state); off, Pairs::out keeps older values and nothing may read it
+  bool want_pair_forces = true;
   double list_r_max = 0.0, list_skin = 0.0;  // r_max and skin at the last list build (checkpointed)
   double list_r_min = 0.0;  // r_min at the last list build (from the radii on restore; the health check)
 

@@ -78,6 +78,8 @@ class ForcePass {
   // A pass with sums also writes Particles::f / t; without, they are written when needed
   // (materialize). Either way the integrator reads the same totals.
   bool particle_forces = true;
+  // A pass with sums also writes each contact's force to Pairs::out (off: not written at all).
+  bool pair_forces = true;
 
   // Forces of every pair with the selected laws; `capillary` null for a dry scene. Fills sums
   // and unbalanced when want_sums. Errors inside the parallel region (a capillary lookup that

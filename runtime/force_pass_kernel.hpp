@@ -172,6 +172,7 @@ struct BlockFlush {
   const PackedVelocity* __restrict vel;
   SphereLoad* __restrict loads;
   int simd;
+  bool write_out;  // Pairs::out (ForcePass::pair_forces)
 
   // Not inlined into the pair pass: inlined, the pass's loop ran out of registers and kept its
   // counters and the cell matrix on the stack (4 % more instructions in the wet force pass).
@@ -262,9 +263,11 @@ struct BlockFlush {
       SphereLoad& B = loads[blk.j[m]];
       B.fx += fx; B.fy += fy; B.fz += fz;
     } else {
-      Pairs::Out o;
-      o.fx = fx; o.fy = fy; o.fz = fz;
-      pairs.out[k] = o;
+      if (write_out) {
+        Pairs::Out o;
+        o.fx = fx; o.fy = fy; o.fz = fz;
+        pairs.out[k] = o;
+      }
       Pairs::BoundaryOut bo;
       bo.fx = fx; bo.fy = fy; bo.fz = fz;
       pairs.bout[static_cast<std::size_t>(pairs.bpos[k])] = bo;
@@ -324,10 +327,12 @@ struct BlockFlush {
     } else {
       pairs.bout[static_cast<std::size_t>(pairs.bpos[k])] = Pairs::BoundaryOut{fx, fy, fz, aj * cx, aj * cy, aj * cz};
     }
-    if constexpr (Stress) {  // (Pairs::out is read only after a pass with the sums: output, VTK)
-      Pairs::Out o;
-      o.fx = fx; o.fy = fy; o.fz = fz; o.fn = fnm;
-      pairs.out[k] = o;
+    if constexpr (Stress) {  // (Pairs::out is read only after a pass with the sums: VTK, Python)
+      if (write_out) {
+        Pairs::Out o;
+        o.fx = fx; o.fy = fy; o.fz = fz; o.fn = fnm;
+        pairs.out[k] = o;
+      }
       const double kn = Model::normal_type::stiffness(pairs.kn[k], 2.0 * h);
       const double fcap = blk.fcap[m];
       const double lx = blk.lx[m], ly = blk.ly[m], lz = blk.lz[m];
@@ -496,7 +501,7 @@ void ForcePass::kernel(const Model& model, Particles& p, Pairs& pairs, const Cel
   PackedPosition* __restrict KP = kin.pos.data();
   PackedVelocity* __restrict KV = kin.vel.data();
   SphereLoad* __restrict LD = loads.data();
-  const BlockFlush<Model, Stress> flush{model, pairs, KV, LD, simd_level()};
+  const BlockFlush<Model, Stress> flush{model, pairs, KV, LD, simd_level(), pair_forces};
   const PairPass<Model, Stress, Diag> pass{
       model, pairs, KP, {H(0, 0), H(0, 1), H(0, 2), H(1, 0), H(1, 1), H(1, 2), H(2, 0), H(2, 1), H(2, 2)}};
   const auto weights = chunk_weights(pairs);

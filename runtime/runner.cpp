@@ -46,6 +46,9 @@ Runner::Runner(Scene scene, RunOptions o) : sc(std::move(scene)), opt(std::move(
   resolve(sc.out_dir);
   resolve(sc.table);
   eng.want_particle_forces = false;  // only the VTK frames read p.f: write_vtk materializes them
+  // Pairs::out: read by the VTK frames (any step's pass may be the last before the final frame)
+  // and the Python final state; a servo stage's passes skip it otherwise
+  eng.want_pair_forces = sc.vtk_every > 0 || opt.pair_forces;
   EngineParams ep;
   ep.density = sc.density;
   ep.young = sc.young;

@@ -43,6 +43,7 @@ struct RunOptions {
   // ends the run.
   std::function<void(const Measure&)> on_row;
   std::string base_dir;            // directory the scene's relative paths refer to ("": the current one)
+  bool pair_forces = false;        // keep each contact's force (Pairs::out) current in passes with sums
 };
 
 struct StageState {

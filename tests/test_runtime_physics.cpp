@@ -291,3 +291,48 @@ TEST(RuntimePhysics, ForcesKeptInTheLoadsAreTheParticleForcesOnceMaterialized) {
     for (double f : e1.p.f[d]) fmax = std::max(fmax, std::abs(f));
   EXPECT_GT(fmax, 0.0);
 }
+
+TEST(RuntimePhysics, ContactForcesKeptOnlyWhenAskedForSumToTheParticleForces) {
+  // The same lattice as above, stepped with the sums on, once keeping each contact's force
+  // (Pairs::out) and once not. The trajectories are bitwise the same; the kept contact forces add
+  // up, pair by pair with Newton's third law, to every sphere's total force.
+  const double r = 1e-3, a = 1.96e-3;
+  std::vector<Vec3> x;
+  std::vector<double> radii;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j)
+      for (int k = 0; k < 4; ++k) {
+        const double jitter = 1e-5 * std::sin(1.0 + i + 3.0 * j + 7.0 * k);
+        x.emplace_back((i + 0.5) * a + jitter, (j + 0.5) * a - jitter, (k + 0.5) * a + 0.5 * jitter);
+        radii.push_back(r * (1.0 + 0.02 * std::cos(2.0 * i + j + 5.0 * k)));
+      }
+  Engine e1 = make(Vec3(4 * a, 4 * a, 4 * a), x, radii, 0.2);
+  Engine e2 = make(Vec3(4 * a, 4 * a, 4 * a), x, radii, 0.2);
+  e1.want_sums = e2.want_sums = true;
+  e1.want_pair_forces = true;
+  e2.want_pair_forces = false;
+  for (int s = 0; s < 200; ++s) {
+    e1.advance();
+    e2.advance();
+  }
+  e1.compute_forces();
+  e2.compute_forces();
+  ASSERT_GT(e1.sums.n_contacts, 100);
+  EXPECT_EQ(e1.unbalanced, e2.unbalanced);
+  EXPECT_EQ(e1.sums.sigma, e2.sums.sigma);
+  for (int d = 0; d < 3; ++d) EXPECT_TRUE(e1.p.s[d] == e2.p.s[d]) << "positions " << d;
+  const std::size_t n = e1.p.size();
+  std::vector<Vec3> from_pairs(n, Vec3::Zero());
+  double fmax = 0.0;
+  for (std::size_t k = 0; k < e1.pairs.size(); ++k) {
+    if (!e1.pairs.touching[k]) continue;
+    const Vec3 f_on_j(e1.pairs.out[k].fx, e1.pairs.out[k].fy, e1.pairs.out[k].fz);
+    from_pairs[static_cast<std::size_t>(e1.pairs.j[k])] += f_on_j;
+    from_pairs[static_cast<std::size_t>(e1.pairs.i[k])] -= f_on_j;
+    fmax = std::max(fmax, f_on_j.norm());
+  }
+  ASSERT_GT(fmax, 0.0);
+  e1.materialize_forces();
+  for (std::size_t i = 0; i < n; ++i)
+    for (int d = 0; d < 3; ++d) EXPECT_NEAR(from_pairs[i][d], e1.p.f[d][i], 1e-12 * fmax) << "sphere " << i;
+}

@@ -215,6 +215,7 @@ py::dict run(const std::string& kind, const std::string& source, const std::vect
   opt.export_packing = export_packing;
   opt.stop_after = stop_after;
   opt.stop_request = &g_sigint;
+  opt.pair_forces = true;  // final_state reads each contact's force
   const bool has_callback = !on_output.is_none();
   opt.on_row = [&rows, &on_output, has_callback](const Measure& m) {
     rows.push_back(m);

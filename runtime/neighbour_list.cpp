@@ -65,18 +65,29 @@ std::vector<std::int32_t> sort_by_bin(Particles& p, const Bins& bins, std::vecto
     start[1] = n;
   }
   for (std::size_t k = 0; k < n; ++k) inv[perm[k]] = static_cast<std::int32_t>(k);
-  std::vector<double> tmp(n);
-  auto apply = [&](std::vector<double>& a) {
-    for (std::size_t k = 0; k < n; ++k) tmp[k] = a[perm[k]];
-    a.swap(tmp);
-  };
+  // every per-sphere array permuted, the arrays shared among the threads
+  std::vector<std::vector<double>*> arrays;
   for (auto* arr : {&p.s, &p.v, &p.w, &p.f, &p.t})
-    for (auto& c : *arr) apply(c);
-  for (auto& c : p.q) apply(c);
-  apply(p.r); apply(p.m); apply(p.inv_m); apply(p.inv_I);
-  std::vector<std::int64_t> ti(n);
-  for (std::size_t k = 0; k < n; ++k) ti[k] = p.id[perm[k]];
-  p.id.swap(ti);
+    for (auto& c : *arr) arrays.push_back(&c);
+  for (auto& c : p.q) arrays.push_back(&c);
+  for (auto* a : {&p.r, &p.m, &p.inv_m, &p.inv_I}) arrays.push_back(a);
+  const int n_arrays = static_cast<int>(arrays.size());
+#pragma omp parallel if (n > 20000)
+  {
+    std::vector<double> tmp(n);
+#pragma omp for schedule(dynamic, 1)
+    for (int a = 0; a <= n_arrays; ++a) {
+      if (a == n_arrays) {
+        std::vector<std::int64_t> ti(n);
+        for (std::size_t k = 0; k < n; ++k) ti[k] = p.id[perm[k]];
+        p.id.swap(ti);
+        continue;
+      }
+      std::vector<double>& v = *arrays[static_cast<std::size_t>(a)];
+      for (std::size_t k = 0; k < n; ++k) tmp[k] = v[perm[k]];
+      v.swap(tmp);
+    }
+  }
   return inv;
 }
 
@@ -188,35 +199,46 @@ void build_pairs(Particles& p, Pairs& pairs, const Mat3& H, const ListBuild& b, 
   const std::vector<std::int32_t> inv = sort_by_bin(p, bins, start);
   for (int d = 0; d < 3; ++d) p.sref[d] = p.s[d];
   const std::vector<OldPair> old = history_index(pairs, inv);
+  // the old pairs of sphere a (new index, the smaller one of the pair): [first_old[a], first_old[a + 1])
+  std::vector<std::int32_t> first_old(n + 1, 0);
+  for (const OldPair& o : old) ++first_old[(o.key >> 32) + 1];
+  for (std::size_t a = 0; a < n; ++a) first_old[a + 1] += first_old[a];
   const auto chunks = find_candidates(p, H, bins, start, b.gap, far_gap, b.skin);
-  // the listed candidates (near, or far with a bridge) and the old pair each one continues (-1: none)
-  std::vector<const Candidate*> keep;
-  std::vector<const OldPair*> from;
-  for (auto& ch : chunks)
-    for (auto& cd : ch) {
+  // per chunk of candidates, in order: the listed ones (near, or far with a bridge) and the old
+  // pair each one continues (null: none)
+  struct Kept { const Candidate* cd; const OldPair* from; };
+  std::vector<std::vector<Kept>> kept(chunks.size());
+  const int n_chunks = static_cast<int>(chunks.size());
+#pragma omp parallel for schedule(static) if (n > 2000)
+  for (int c = 0; c < n_chunks; ++c) {
+    auto& out = kept[static_cast<std::size_t>(c)];
+    out.reserve(chunks[static_cast<std::size_t>(c)].size());
+    for (const Candidate& cd : chunks[static_cast<std::size_t>(c)]) {
       const OldPair* o = nullptr;
-      if (!old.empty()) {
-        const std::uint64_t key = pair_key(cd.i, cd.j);
-        auto it = std::lower_bound(old.begin(), old.end(), key,
-                                   [](const OldPair& x, std::uint64_t kk) { return x.key < kk; });
-        if (it != old.end() && it->key == key) o = &*it;
-      }
-      if (cd.near || (o && pairs.bridge[static_cast<std::size_t>(o->idx)])) {
-        keep.push_back(&cd);
-        from.push_back(o);
-      }
+      const std::uint64_t key = pair_key(cd.i, cd.j);
+      for (std::int32_t e = first_old[cd.i]; e < first_old[cd.i + 1]; ++e)
+        if (old[static_cast<std::size_t>(e)].key == key) { o = &old[static_cast<std::size_t>(e)]; break; }
+      if (cd.near || (o && pairs.bridge[static_cast<std::size_t>(o->idx)])) out.push_back({&cd, o});
     }
+  }
+  std::vector<std::size_t> first_kept(kept.size() + 1, 0);
+  for (std::size_t c = 0; c < kept.size(); ++c) first_kept[c + 1] = first_kept[c] + kept[c].size();
   Pairs np;
-  np.resize(keep.size());
+  np.resize(first_kept.back());
   if (b.wet) np.size_wet();
   if (b.rolling) np.size_rolling();
   laws.normal.visit([&](const auto& normal) {
-    for (std::size_t k = 0; k < keep.size(); ++k) {
-      const Candidate& cd = *keep[k];
-      np.i[k] = cd.i; np.j[k] = cd.j;
-      np.shift[0][k] = cd.sx; np.shift[1][k] = cd.sy; np.shift[2][k] = cd.sz;
-      np.kn[k] = normal.pair_coefficient(p.r[cd.i], p.r[cd.j]);
-      if (from[k]) carry_history(np, k, pairs, static_cast<std::size_t>(from[k]->idx), from[k]->flip, b);
+#pragma omp parallel for schedule(static) if (n > 2000)
+    for (int c = 0; c < n_chunks; ++c) {
+      std::size_t k = first_kept[static_cast<std::size_t>(c)];
+      for (const Kept& kp : kept[static_cast<std::size_t>(c)]) {
+        const Candidate& cd = *kp.cd;
+        np.i[k] = cd.i; np.j[k] = cd.j;
+        np.shift[0][k] = cd.sx; np.shift[1][k] = cd.sy; np.shift[2][k] = cd.sz;
+        np.kn[k] = normal.pair_coefficient(p.r[cd.i], p.r[cd.j]);
+        if (kp.from) carry_history(np, k, pairs, static_cast<std::size_t>(kp.from->idx), kp.from->flip, b);
+        ++k;
+      }
     }
   });
   pairs = std::move(np);

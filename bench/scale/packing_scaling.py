@@ -19,7 +19,10 @@ script under a lock that other measurements take too, e.g.
 Results are appended to WORK/packing_scaling.jsonl (one JSON object per run) and printed as a
 Markdown table.
 
-Usage: packing_scaling.py [--munsat PATH] [--work DIR] [--run SCENE:START:N:THREADS[:POROSITY]] ...
+Usage: packing_scaling.py [--munsat PATH] [--work DIR] [--run SCENE:START:N:THREADS[:POROSITY[:SEED]]] ...
+
+SEED sets stage.0.seed (the random gas or quench start; the scene's own seed when not given, and
+POROSITY may then be empty for the default start: dense:quench:10000:2::3).
 """
 import argparse
 import json
@@ -41,22 +44,25 @@ DEFAULT_RUNS = ["dense:insert:1000:2", "dense:quench:1000:2", "dense:insert:1000
 
 def parse_run(spec):
     parts = spec.split(":")
-    if len(parts) not in (4, 5) or parts[0] not in SCENES or parts[1] not in ("insert", "quench"):
-        raise SystemExit(f"--run {spec}: expected SCENE:START:N:THREADS[:POROSITY], SCENE in {sorted(SCENES)}, "
+    if len(parts) not in (4, 5, 6) or parts[0] not in SCENES or parts[1] not in ("insert", "quench"):
+        raise SystemExit(f"--run {spec}: expected SCENE:START:N:THREADS[:POROSITY[:SEED]], SCENE in {sorted(SCENES)}, "
                          "START insert or quench")
     scene, start, n, threads = parts[0], parts[1], int(parts[2]), int(parts[3])
-    por = float(parts[4]) if len(parts) == 5 else (QUENCH_POROSITY[scene] if start == "quench" else None)
-    return scene, start, n, threads, por
+    por = float(parts[4]) if len(parts) >= 5 and parts[4] else (QUENCH_POROSITY[scene] if start == "quench" else None)
+    seed = int(parts[5]) if len(parts) == 6 else None
+    return scene, start, n, threads, por, seed
 
 
-def run_one(munsat, work, scene, start, n, threads, por):
-    name = f"{scene}_{start}_{n}_t{threads}" + (f"_p{por}" if por is not None else "")
+def run_one(munsat, work, scene, start, n, threads, por, seed):
+    name = f"{scene}_{start}_{n}_t{threads}" + (f"_p{por}" if por is not None else "") + (f"_s{seed}" if seed is not None else "")
     out = os.path.join(work, name)
     os.makedirs(out, exist_ok=True)
     cmd = [munsat, os.path.join(ROOT, SCENES[scene]), "--threads", str(threads),
            "--set", f"particles.count={n}", "--set", f'output.dir="{out}"']
     if start == "quench":
         cmd += ["--set", 'stage.0.method="quench"', "--set", f"stage.0.porosity={por}"]
+    if seed is not None:
+        cmd += ["--set", f"stage.0.seed={seed}"]
     print("$ " + " ".join(shlex.quote(c) for c in cmd), flush=True)
     load0 = os.getloadavg()
     date = time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime())
@@ -67,7 +73,7 @@ def run_one(munsat, work, scene, start, n, threads, por):
     wall = time.time() - t0
     load1 = os.getloadavg()
     text = open(os.path.join(out, "log.txt")).read()
-    rec = {"name": name, "scene": scene, "start": start, "n": n, "threads": threads, "porosity_start": por,
+    rec = {"name": name, "scene": scene, "start": start, "n": n, "threads": threads, "porosity_start": por, "seed": seed,
            "date": date, "command": " ".join(shlex.quote(c) for c in cmd), "exit": os.waitstatus_to_exitcode(status),
            "wall_s": round(wall, 2), "cpu_s": round(ru.ru_utime + ru.ru_stime, 2), "max_rss_MB": round(ru.ru_maxrss / 1024),
            "load_before": [round(x, 2) for x in load0], "load_after": [round(x, 2) for x in load1]}
@@ -91,12 +97,12 @@ def run_one(munsat, work, scene, start, n, threads, por):
 
 
 def table(recs):
-    rows = ["| run | start | N | threads | steps | wall s | CPU s | quench it. / s | porosity | z (mech) | p kPa | unbal. | load before -> after | date |",
-            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    rows = ["| run | start | seed | N | threads | steps | wall s | CPU s | quench it. / s | porosity | z (mech) | p kPa | unbal. | load before -> after | date |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in recs:
         last = r["stages"][-1] if r["stages"] else {}
         q = f"{r.get('quench_iterations', '')} / {r.get('quench_s', '')}" if "quench_iterations" in r else "-"
-        rows.append(f"| {r['scene']} | {r['start']}{' ' + str(r['porosity_start']) if r['porosity_start'] else ''} | {r['n']} | "
+        rows.append(f"| {r['scene']} | {r['start']}{' ' + str(r['porosity_start']) if r['porosity_start'] else ''} | {r.get('seed') if r.get('seed') is not None else 'scene'} | {r['n']} | "
                     f"{r['threads']} | {r.get('steps', '?')} | {r['wall_s']} | {r['cpu_s']} | {q} | "
                     f"{last.get('porosity', '?')} | {last.get('z', '?')} ({last.get('z_mech', '?')}) | {last.get('p_kPa', '?')} | "
                     f"{last.get('unbalanced', '?')} | {r['load_before'][0]} -> {r['load_after'][0]} | {r['date']} |")
@@ -107,7 +113,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--munsat", default=os.path.join(ROOT, "build", "runtime", "munsat-run"))
     ap.add_argument("--work", default="packing_scaling_work")
-    ap.add_argument("--run", action="append", help="SCENE:START:N:THREADS[:POROSITY] (repeatable)")
+    ap.add_argument("--run", action="append", help="SCENE:START:N:THREADS[:POROSITY[:SEED]] (repeatable)")
     a = ap.parse_args()
     munsat, work = os.path.abspath(a.munsat), os.path.abspath(a.work)  # relative paths: from here
     if not os.access(munsat, os.X_OK):

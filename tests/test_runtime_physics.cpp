@@ -252,11 +252,10 @@ TEST(RuntimePhysics, OrientationOfAFreelySpinningSphereFollowsTheExactRotation) 
   EXPECT_EQ(finals[0], w);
 }
 
-TEST(RuntimePhysics, ForcesKeptInTheLoadsAreTheParticleForcesOnceMaterialized) {
-  // A compressed cubic lattice of 64 spheres with a little disorder, stepped with the stress sums
-  // on: once writing p.f / p.t in every pass, once leaving the totals in the force pass's loads.
-  // The trajectories are bitwise the same and materialize_forces() gives the same p.f / p.t.
-  const double r = 1e-3, a = 1.96e-3;  // spacing below 2 r: every neighbour in contact
+// A compressed cubic lattice of 64 spheres with a little disorder (spacing 1.96 mm below the
+// 2 mm diameter: every neighbour in contact), damping 0.2.
+static Engine compressed_lattice() {
+  const double r = 1e-3, a = 1.96e-3;
   std::vector<Vec3> x;
   std::vector<double> radii;
   for (int i = 0; i < 4; ++i)
@@ -266,8 +265,14 @@ TEST(RuntimePhysics, ForcesKeptInTheLoadsAreTheParticleForcesOnceMaterialized) {
         x.emplace_back((i + 0.5) * a + jitter, (j + 0.5) * a - jitter, (k + 0.5) * a + 0.5 * jitter);
         radii.push_back(r * (1.0 + 0.02 * std::cos(2.0 * i + j + 5.0 * k)));
       }
-  Engine e1 = make(Vec3(4 * a, 4 * a, 4 * a), x, radii, 0.2);
-  Engine e2 = make(Vec3(4 * a, 4 * a, 4 * a), x, radii, 0.2);
+  return make(Vec3(4 * a, 4 * a, 4 * a), x, radii, 0.2);
+}
+
+TEST(RuntimePhysics, ForcesKeptInTheLoadsAreTheParticleForcesOnceMaterialized) {
+  // The compressed lattice, stepped with the stress sums on: once writing p.f / p.t in every pass, once leaving the totals in the force pass's loads.
+  // The trajectories are bitwise the same and materialize_forces() gives the same p.f / p.t.
+  Engine e1 = compressed_lattice();
+  Engine e2 = compressed_lattice();
   e1.want_sums = e2.want_sums = true;
   e1.want_particle_forces = true;
   e2.want_particle_forces = false;
@@ -293,21 +298,11 @@ TEST(RuntimePhysics, ForcesKeptInTheLoadsAreTheParticleForcesOnceMaterialized) {
 }
 
 TEST(RuntimePhysics, ContactForcesKeptOnlyWhenAskedForSumToTheParticleForces) {
-  // The same lattice as above, stepped with the sums on, once keeping each contact's force
+  // The compressed lattice, stepped with the sums on, once keeping each contact's force
   // (Pairs::out) and once not. The trajectories are bitwise the same; the kept contact forces add
   // up, pair by pair with Newton's third law, to every sphere's total force.
-  const double r = 1e-3, a = 1.96e-3;
-  std::vector<Vec3> x;
-  std::vector<double> radii;
-  for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j)
-      for (int k = 0; k < 4; ++k) {
-        const double jitter = 1e-5 * std::sin(1.0 + i + 3.0 * j + 7.0 * k);
-        x.emplace_back((i + 0.5) * a + jitter, (j + 0.5) * a - jitter, (k + 0.5) * a + 0.5 * jitter);
-        radii.push_back(r * (1.0 + 0.02 * std::cos(2.0 * i + j + 5.0 * k)));
-      }
-  Engine e1 = make(Vec3(4 * a, 4 * a, 4 * a), x, radii, 0.2);
-  Engine e2 = make(Vec3(4 * a, 4 * a, 4 * a), x, radii, 0.2);
+  Engine e1 = compressed_lattice();
+  Engine e2 = compressed_lattice();
   e1.want_sums = e2.want_sums = true;
   e1.want_pair_forces = true;
   e2.want_pair_forces = false;

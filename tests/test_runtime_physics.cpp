@@ -268,14 +268,10 @@ static Engine compressed_lattice() {
   return make(Vec3(4 * a, 4 * a, 4 * a), x, radii, 0.2);
 }
 
-TEST(RuntimePhysics, ForcesKeptInTheLoadsAreTheParticleForcesOnceMaterialized) {
-  // The compressed lattice, stepped with the stress sums on: once writing p.f / p.t in every pass, once leaving the totals in the force pass's loads.
-  // The trajectories are bitwise the same and materialize_forces() gives the same p.f / p.t.
-  Engine e1 = compressed_lattice();
-  Engine e2 = compressed_lattice();
+// 200 steps of both engines with the stress sums on, then a force pass: the same contacts, sums
+// and unbalanced force (bitwise).
+static void advance_both(Engine& e1, Engine& e2) {
   e1.want_sums = e2.want_sums = true;
-  e1.want_particle_forces = true;
-  e2.want_particle_forces = false;
   for (int s = 0; s < 200; ++s) {
     e1.advance();
     e2.advance();
@@ -285,6 +281,16 @@ TEST(RuntimePhysics, ForcesKeptInTheLoadsAreTheParticleForcesOnceMaterialized) {
   ASSERT_GT(e1.sums.n_contacts, 100);
   EXPECT_EQ(e1.unbalanced, e2.unbalanced);
   EXPECT_EQ(e1.sums.sigma, e2.sums.sigma);
+}
+
+TEST(RuntimePhysics, ForcesKeptInTheLoadsAreTheParticleForcesOnceMaterialized) {
+  // The compressed lattice, stepped with the stress sums on: once writing p.f / p.t in every
+  // pass, once leaving the totals in the force pass's loads. The trajectories are bitwise the same and materialize_forces() gives the same p.f / p.t.
+  Engine e1 = compressed_lattice();
+  Engine e2 = compressed_lattice();
+  e1.want_particle_forces = true;
+  e2.want_particle_forces = false;
+  advance_both(e1, e2);
   e2.materialize_forces();
   for (int d = 0; d < 3; ++d) {
     EXPECT_TRUE(e1.p.s[d] == e2.p.s[d]) << "positions " << d;
@@ -303,18 +309,9 @@ TEST(RuntimePhysics, ContactForcesKeptOnlyWhenAskedForSumToTheParticleForces) {
   // up, pair by pair with Newton's third law, to every sphere's total force.
   Engine e1 = compressed_lattice();
   Engine e2 = compressed_lattice();
-  e1.want_sums = e2.want_sums = true;
   e1.want_pair_forces = true;
   e2.want_pair_forces = false;
-  for (int s = 0; s < 200; ++s) {
-    e1.advance();
-    e2.advance();
-  }
-  e1.compute_forces();
-  e2.compute_forces();
-  ASSERT_GT(e1.sums.n_contacts, 100);
-  EXPECT_EQ(e1.unbalanced, e2.unbalanced);
-  EXPECT_EQ(e1.sums.sigma, e2.sums.sigma);
+  advance_both(e1, e2);
   for (int d = 0; d < 3; ++d) EXPECT_TRUE(e1.p.s[d] == e2.p.s[d]) << "positions " << d;
   const std::size_t n = e1.p.size();
   std::vector<Vec3> from_pairs(n, Vec3::Zero());

@@ -2,6 +2,7 @@
 // Coulomb limit, periodic images, Love-Weber stress by hand, exact affine motion.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 
 #include "runtime/engine.hpp"
@@ -268,32 +269,31 @@ static Engine compressed_lattice() {
   return make(Vec3(4 * a, 4 * a, 4 * a), x, radii, 0.2);
 }
 
-// 200 steps of both engines with the stress sums on, then a force pass: the same contacts, sums
-// and unbalanced force (bitwise).
-static void advance_both(Engine& e1, Engine& e2) {
-  e1.want_sums = e2.want_sums = true;
-  for (int s = 0; s < 200; ++s) {
-    e1.advance();
-    e2.advance();
+// Two compressed lattices, one with `flag` on and one with it off, 200 steps with the stress sums
+// on and a force pass: the same positions, sums and unbalanced force (bitwise).
+static std::array<Engine, 2> stepped_with_and_without(bool Engine::*flag) {
+  std::array<Engine, 2> e{compressed_lattice(), compressed_lattice()};
+  e[0].*flag = true;
+  e[1].*flag = false;
+  for (Engine& x : e) {
+    x.want_sums = true;
+    for (int s = 0; s < 200; ++s) x.advance();
+    x.compute_forces();
   }
-  e1.compute_forces();
-  e2.compute_forces();
-  ASSERT_GT(e1.sums.n_contacts, 100);
-  EXPECT_EQ(e1.unbalanced, e2.unbalanced);
-  EXPECT_EQ(e1.sums.sigma, e2.sums.sigma);
+  EXPECT_GT(e[0].sums.n_contacts, 100);
+  EXPECT_EQ(e[0].unbalanced, e[1].unbalanced);
+  EXPECT_EQ(e[0].sums.sigma, e[1].sums.sigma);
+  for (int d = 0; d < 3; ++d) EXPECT_TRUE(e[0].p.s[d] == e[1].p.s[d]) << "positions " << d;
+  return e;
 }
 
 TEST(RuntimePhysics, ForcesKeptInTheLoadsAreTheParticleForcesOnceMaterialized) {
   // The compressed lattice, stepped with the stress sums on: once writing p.f / p.t in every
-  // pass, once leaving the totals in the force pass's loads. The trajectories are bitwise the same and materialize_forces() gives the same p.f / p.t.
-  Engine e1 = compressed_lattice();
-  Engine e2 = compressed_lattice();
-  e1.want_particle_forces = true;
-  e2.want_particle_forces = false;
-  advance_both(e1, e2);
+  // pass, once leaving the totals in the force pass's loads. The trajectories are bitwise the
+  // same and materialize_forces() gives the same p.f / p.t.
+  auto [e1, e2] = stepped_with_and_without(&Engine::want_particle_forces);
   e2.materialize_forces();
   for (int d = 0; d < 3; ++d) {
-    EXPECT_TRUE(e1.p.s[d] == e2.p.s[d]) << "positions " << d;
     EXPECT_TRUE(e1.p.f[d] == e2.p.f[d]) << "forces " << d;
     EXPECT_TRUE(e1.p.t[d] == e2.p.t[d]) << "torques " << d;
   }
@@ -307,12 +307,7 @@ TEST(RuntimePhysics, ContactForcesKeptOnlyWhenAskedForSumToTheParticleForces) {
   // The compressed lattice, stepped with the sums on, once keeping each contact's force
   // (Pairs::out) and once not. The trajectories are bitwise the same; the kept contact forces add
   // up, pair by pair with Newton's third law, to every sphere's total force.
-  Engine e1 = compressed_lattice();
-  Engine e2 = compressed_lattice();
-  e1.want_pair_forces = true;
-  e2.want_pair_forces = false;
-  advance_both(e1, e2);
-  for (int d = 0; d < 3; ++d) EXPECT_TRUE(e1.p.s[d] == e2.p.s[d]) << "positions " << d;
+  auto [e1, e2] = stepped_with_and_without(&Engine::want_pair_forces);
   const std::size_t n = e1.p.size();
   std::vector<Vec3> from_pairs(n, Vec3::Zero());
   double fmax = 0.0;

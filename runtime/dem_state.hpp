@@ -57,8 +57,8 @@ struct Pairs {
   }
   void size_wet() { capillary.resize(size()); }  // new entries: no bridge
   void size_rolling() { for (auto& c : rolling) c.resize(size(), 0.0); }
-  // per-pair outputs of the last pass with sums, for the contact output (VTK, Python): zero for
-  // pairs not in contact (half a cache line per pair: written by every pass with sums)
+  // per-pair outputs for the contact output (VTK, Python): written by a pass with sums when
+  // Engine::want_pair_forces is set (otherwise left as they were), zeroed when a contact is lost
   struct alignas(32) Out {
     double fx = 0, fy = 0, fz = 0;  // total force on j (normal + shear)
     double fn = 0;                  // normal force magnitude

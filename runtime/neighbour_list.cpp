@@ -76,18 +76,15 @@ std::vector<std::int32_t> sort_by_bin(Particles& p, const Bins& bins, std::vecto
   {
     std::vector<double> tmp(n);
 #pragma omp for schedule(dynamic, 1)
-    for (int a = 0; a <= n_arrays; ++a) {
-      if (a == n_arrays) {
-        std::vector<std::int64_t> ti(n);
-        for (std::size_t k = 0; k < n; ++k) ti[k] = p.id[perm[k]];
-        p.id.swap(ti);
-        continue;
-      }
+    for (int a = 0; a < n_arrays; ++a) {
       std::vector<double>& v = *arrays[static_cast<std::size_t>(a)];
       for (std::size_t k = 0; k < n; ++k) tmp[k] = v[perm[k]];
       v.swap(tmp);
     }
   }
+  std::vector<std::int64_t> ti(n);
+  for (std::size_t k = 0; k < n; ++k) ti[k] = p.id[perm[k]];
+  p.id.swap(ti);
   return inv;
 }
 

@@ -47,9 +47,16 @@ def parse_run(spec):
     if len(parts) not in (4, 5, 6) or parts[0] not in SCENES or parts[1] not in ("insert", "quench"):
         raise SystemExit(f"--run {spec}: expected SCENE:START:N:THREADS[:POROSITY[:SEED]], SCENE in {sorted(SCENES)}, "
                          "START insert or quench")
-    scene, start, n, threads = parts[0], parts[1], int(parts[2]), int(parts[3])
-    por = float(parts[4]) if len(parts) >= 5 and parts[4] else (QUENCH_POROSITY[scene] if start == "quench" else None)
-    seed = int(parts[5]) if len(parts) == 6 else None
+    def number(field, text, kind):
+        try:
+            return kind(text)
+        except ValueError:
+            raise SystemExit(f"--run {spec}: {field} = {text!r} is not {'an integer' if kind is int else 'a number'}")
+    scene, start = parts[0], parts[1]
+    n, threads = number("N", parts[2], int), number("THREADS", parts[3], int)
+    por = (number("POROSITY", parts[4], float) if len(parts) >= 5 and parts[4]
+           else (QUENCH_POROSITY[scene] if start == "quench" else None))
+    seed = number("SEED", parts[5], int) if len(parts) == 6 else None
     return scene, start, n, threads, por, seed
 
 

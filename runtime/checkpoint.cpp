@@ -158,7 +158,8 @@ template <class A, class Q> void pair_fields(A& a, Q& q) {
 }
 
 template <class A, class E> void engine_fields(A& a, E& e) {
-  particle_fields(a, e.p);
+  if constexpr (std::is_const_v<E>) particle_fields(a, e.particles());
+  else particle_fields(a, e.edit_particles());
   pair_fields(a, e.pairs);
   submodel_history_fields(a, e);
   a.mat(e.H); a.mat(e.L); a.mat(e.Href);
@@ -243,7 +244,7 @@ class Verify {
 void verify_state(const Runner& r, const std::string& path) {
   const Verify v(path);
   const Engine& e = r.eng;
-  const Particles& p = e.p;
+  const Particles& p = e.particles();
   const std::size_t n = p.r.size();
   if (n == 0) v.fail("particles", "none");
   static const char* axis[3] = {"x", "y", "z"};
@@ -382,8 +383,9 @@ void read_checkpoint(Runner& r, const std::string& path) {
   verify_state(r, path);
   // what the fields imply: no forces yet, the pair indices, the friction of the running stage
   Engine& e = r.eng;
-  const std::size_t n = e.p.size();
-  for (int d = 0; d < 3; ++d) { e.p.f[d].assign(n, 0.0); e.p.t[d].assign(n, 0.0); }
+  Particles& p = e.edit_particles();
+  const std::size_t n = p.size();
+  for (int d = 0; d < 3; ++d) { p.f[d].assign(n, 0.0); p.t[d].assign(n, 0.0); }
   e.pairs.out.assign(e.pairs.size(), Pairs::Out{});
   e.index_pairs();
   e.invalidate_kinematics();

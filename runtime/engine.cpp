@@ -78,19 +78,19 @@ void Engine::set_capillary_range(double range_m) {
 }
 
 double Engine::r_max() const {
-  return p.size() ? *std::max_element(p.r.begin(), p.r.end()) : 0.0;
+  return p_.size() ? *std::max_element(p_.r.begin(), p_.r.end()) : 0.0;
 }
 double Engine::r_min() const {
-  return p.size() ? *std::min_element(p.r.begin(), p.r.end()) : 0.0;
+  return p_.size() ? *std::min_element(p_.r.begin(), p_.r.end()) : 0.0;
 }
 double Engine::r_mean() const {
-  if (!p.size()) return 0.0;
-  return std::accumulate(p.r.begin(), p.r.end(), 0.0) / static_cast<double>(p.size());
+  if (!p_.size()) return 0.0;
+  return std::accumulate(p_.r.begin(), p_.r.end(), 0.0) / static_cast<double>(p_.size());
 }
 
 double Engine::critical_dt() const {
-  if (!p.size()) return 0.0;
-  const double mmin = *std::min_element(p.m.begin(), p.m.end());
+  if (!p_.size()) return 0.0;
+  const double mmin = *std::min_element(p_.m.begin(), p_.m.end());
   const double rm = r_max();
   double knmax = 0.0, ktmax = 0.0, krmax = 0.0;
   laws_.normal.visit([&](const auto& law) { knmax = law.critical_stiffness(rm); });
@@ -101,7 +101,7 @@ double Engine::critical_dt() const {
   if (krmax > 0.0) {
     // the smallest moment of inertia; a rolling spring on a sphere whose neighbour is held
     double imin = 1e300;
-    for (std::size_t k = 0; k < p.size(); ++k) imin = std::min(imin, 0.4 * p.m[k] * p.r[k] * p.r[k]);
+    for (std::size_t k = 0; k < p_.size(); ++k) imin = std::min(imin, 0.4 * p_.m[k] * p_.r[k] * p_.r[k]);
     t = std::min(t, std::sqrt(imin / krmax));
   }
   return t;
@@ -123,12 +123,13 @@ ListBuild Engine::list_build(bool full_range) const {
 bool Engine::list_invalid() const { return need_build || munsat::runtime::list_invalid(H, Href, max_disp, list_build()); }
 
 void Engine::build_list(bool full_range) {
-  forces_.materialize(p, pairs);
+  write_back();
+  forces_.materialize(p_, pairs);
   forces_.forces_at = ForcesAt::kParticles;
   list_r_max = r_max();
   list_skin = skin();
   list_r_min = r_min();
-  build_pairs(p, pairs, H, list_build(full_range), laws_);
+  build_pairs(p_, pairs, H, list_build(full_range), laws_);
   Href = H;
   max_disp = 0.0;
   kin_.valid = false;
@@ -137,7 +138,7 @@ void Engine::build_list(bool full_range) {
 }
 
 void Engine::index_pairs() {
-  munsat::runtime::index_pairs(p.size(), pairs);
+  munsat::runtime::index_pairs(p_.size(), pairs);
   if (rolling() && pairs.rolling[0].size() != pairs.size()) pairs.size_rolling();
 }
 
@@ -150,41 +151,56 @@ const char* Engine::simd_variant() {
 }
 
 void Engine::compute_forces() {
-  threads_.before_step(p.size());
+  threads_.before_step(p_.size());
   if (dt <= 0.0) update_dt();
   if (list_invalid()) build_list();
   if (wet && pairs.capillary.size() != pairs.size())
     throw std::logic_error("wet pair state not sized (WetCoupling::attach)");
   forces_.particle_forces = want_particle_forces;
   forces_.pair_forces = want_pair_forces;
-  forces_.run(laws_, wet ? &capillary_ : nullptr, want_sums, p, pairs, CellMotion{H, L, dt}, kin_, sums, unbalanced);
+  forces_.run(laws_, wet ? &capillary_ : nullptr, want_sums, p_, pairs, CellMotion{H, L, dt}, kin_, sums, unbalanced);
 }
 
 void Engine::integrate() {
-  max_disp = Integrator::step(p, pairs, forces_, H, L, dt, par.damping, par.orientations, kin_);
+  max_disp = Integrator::step(p_, pairs, forces_, H, L, dt, par.damping, par.orientations, kin_);
   time += dt;
   ++step;
 }
 
+void Engine::write_back() const {
+  if (!kin_.ahead) return;
+  const std::size_t n = p_.size();
+  const PackedPosition* __restrict KP = kin_.pos.data();
+  const PackedVelocity* __restrict KV = kin_.vel.data();
+#pragma omp parallel for schedule(static) if (n > 100000)
+  for (std::size_t k = 0; k < n; ++k) {
+    p_.s[0][k] = KP[k].sx; p_.s[1][k] = KP[k].sy; p_.s[2][k] = KP[k].sz;
+    p_.v[0][k] = KV[k].vx; p_.v[1][k] = KV[k].vy; p_.v[2][k] = KV[k].vz;
+    p_.w[0][k] = KV[k].wx; p_.w[1][k] = KV[k].wy; p_.w[2][k] = KV[k].wz;
+  }
+  kin_.ahead = false;
+}
+
 double Engine::kinetic_energy() const {
+  write_back();
   double e = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  for (std::size_t i = 0; i < p_.size(); ++i) {
     double v2 = 0, w2 = 0;
-    for (int d = 0; d < 3; ++d) { v2 += p.v[d][i] * p.v[d][i]; w2 += p.w[d][i] * p.w[d][i]; }
-    e += 0.5 * p.m[i] * v2 + 0.5 * w2 / p.inv_I[i];
+    for (int d = 0; d < 3; ++d) { v2 += p_.v[d][i] * p_.v[d][i]; w2 += p_.w[d][i] * p_.w[d][i]; }
+    e += 0.5 * p_.m[i] * v2 + 0.5 * w2 / p_.inv_I[i];
   }
   return e;
 }
 
 double Engine::porosity() const {
   double vs = 0.0;
-  for (double r : p.r) vs += 4.0 / 3.0 * kPi * r * r * r;
+  for (double r : p_.r) vs += 4.0 / 3.0 * kPi * r * r * r;
   return 1.0 - vs / volume();
 }
 
 void Engine::coordination(double& z, double& z_mech, std::int64_t& n_contacts,
                           std::int64_t& n_rattlers) const {
-  const std::size_t n = p.size();
+  const std::size_t n = p_.size();
   std::vector<int> cnt(n, 0);
   n_contacts = 0;
   for (std::size_t k = 0; k < pairs.size(); ++k)

@@ -42,7 +42,13 @@ struct EngineParams {
 
 class Engine {
  public:
-  Particles p;
+  // The spheres. Between list builds the integrator advances positions and velocities in the force
+  // pass's packed copies only (runtime/integrator.hpp); particles() first writes them back into
+  // Particles::s / v / w. edit_particles() is for changing the spheres: the packed copies are made
+  // again from them at the next force pass.
+  const Particles& particles() const { write_back(); return p_; }
+  Particles& edit_particles() { write_back(); kin_.valid = false; return p_; }
+  std::size_t size() const { return p_.size(); }
   Pairs pairs;
   Mat3 H = Mat3::Identity();      // cell edge vectors as columns
   Mat3 L = Mat3::Zero();          // velocity gradient
@@ -89,11 +95,14 @@ class Engine {
   void set_capillary_range(double range_m);
   double interaction_gap() const { return std::max(par.gap, capillary_range_); }
 
-  Vec3 position(std::size_t k) const { return H * Vec3(p.s[0][k], p.s[1][k], p.s[2][k]); }
+  Vec3 position(std::size_t k) const {
+    const Particles& p = particles();
+    return H * Vec3(p.s[0][k], p.s[1][k], p.s[2][k]);
+  }
   // Forces for the current configuration (rebuilds the list if needed); fills sums if want_sums.
   void compute_forces();
   // Makes p.f / p.t the forces of the last pass (they may be kept in the force pass's loads only).
-  void materialize_forces() { forces_.materialize(p, pairs); }
+  void materialize_forces() { forces_.materialize(p_, pairs); }
   // Advances velocities, the cell (with L) and the positions by dt.
   void integrate();
   // compute_forces + integrate, with the velocity gradient unchanged.
@@ -105,9 +114,9 @@ class Engine {
   void build_list(bool full_range = false);
   bool list_invalid() const;
   void index_pairs();  // CSR and force-pass layout from pairs.i / pairs.j (after a build or restore)
-  // integrate() refreshes the packed kinematics snapshot of the force pass; code that changes
-  // p.s / p.v / p.w / p.r directly after an integrate() must call this before compute_forces().
-  void invalidate_kinematics() { kin_.valid = false; }
+  // The packed kinematics are made again from Particles at the next force pass (edit_particles()
+  // does this too).
+  void invalidate_kinematics() { write_back(); kin_.valid = false; }
 
   // The SIMD variant of the contact-law block and the integrator this CPU runs ("AVX2", "SSE4.2"
   // or the baseline; MUNSAT_SIMD=sse2|sse4.2|avx2 caps it; bitwise the same results in each).
@@ -126,11 +135,13 @@ class Engine {
 
  private:
   ListBuild list_build(bool full_range = false) const;
+  void write_back() const;  // Particles::s / v / w from the packed kinematics when those are ahead
+  mutable Particles p_;
   ContactLaws laws_;
   TableCapillary capillary_;
   double capillary_range_ = 0.0;
   ForcePass forces_;
-  KinematicsSnapshot kin_;
+  mutable KinematicsSnapshot kin_;
   ThreadGovernor threads_;
 };
 

@@ -40,6 +40,9 @@ struct KinematicsSnapshot {
   std::vector<PackedPosition> pos;
   std::vector<PackedVelocity> vel;
   bool valid = false;  // false after a list build, a restore or a direct change of the state
+  // the integrator advanced pos / vel and not yet Particles::s / v / w (Engine::particles() writes
+  // them back)
+  bool ahead = false;
 };
 
 // A sphere's force and torque total, one cache line.

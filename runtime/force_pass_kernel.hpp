@@ -509,7 +509,7 @@ void ForcePass::kernel(const Model& model, Particles& p, Pairs& pairs, const Cel
 #pragma omp parallel if (n > 1000)
   {
     const ChunkRange mine = split_chunks<kPartChunks>(weights, omp_get_num_threads(), omp_get_thread_num());
-    if (pack) {  // the packed kinematics (integrate() writes it; needed after a build or a restore)
+    if (pack) {  // the packed kinematics (integrate() advances it; made again after a build, a restore or a change)
 #pragma omp for schedule(static)
       for (std::size_t k = 0; k < n; ++k) {
         KP[k] = {p.s[0][k], p.s[1][k], p.s[2][k], p.r[k]};
@@ -542,6 +542,7 @@ void ForcePass::kernel(const Model& model, Particles& p, Pairs& pairs, const Cel
       }
     }
   }
+  kin.valid = true;
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
   forces_at = !Stress ? ForcesAt::kLoadsWithoutBoundary : write_particles ? ForcesAt::kParticlesAndLoads : ForcesAt::kLoads;

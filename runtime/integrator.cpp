@@ -6,6 +6,10 @@
 #include <cmath>
 #include <limits>
 
+#if defined(__GNUC__) && defined(__x86_64__)
+#include <immintrin.h>
+#endif
+
 #include "runtime/chunk_split.hpp"
 #include "runtime/neighbour_list.hpp"
 #include "runtime/simd_level.hpp"
@@ -14,169 +18,223 @@ namespace munsat::runtime {
 
 namespace {
 
-// The integrator over a tile of up to kTile spheres (structure of arrays in; vectorised, AVX2
-// without FMA where available, bitwise the same in every variant).
-constexpr int kTile = 64;
+// One sphere a step, on the packed kinematics (position and velocities in one record each, as
+// the force pass reads them); the same arithmetic, in the same order, in the scalar and the AVX2
+// variant (no FMA), so both give the same bits.
 struct IntegConsts {
   double dtl, damp, hdt;
   double i00, i01, i02, i10, i11, i12, i20, i21, i22;  // H_new^{-1} dt
   double n00, n01, n02, n10, n11, n12, n20, n21, n22;  // H_new
 };
-struct alignas(64) Tile {
-  alignas(64) double f[3][kTile], t[3][kTile];
-  alignas(64) double d2[kTile];
-};
 inline double sgn(double x) { return static_cast<double>((x > 0.0) - (x < 0.0)); }
-template <bool Orient>
-inline __attribute__((always_inline)) void tile_body(Tile& tl, int cnt, const IntegConsts& c,
-    double* __restrict v0, double* __restrict v1, double* __restrict v2,
-    double* __restrict w0, double* __restrict w1, double* __restrict w2,
-    double* __restrict s0p, double* __restrict s1p, double* __restrict s2p,
-    const double* __restrict r0, const double* __restrict r1, const double* __restrict r2,
-    double* __restrict q0, double* __restrict q1, double* __restrict q2, double* __restrict q3,
-    const double* __restrict IM, const double* __restrict II) {
-  const double dtl = c.dtl, damp = c.damp, hdt = c.hdt;
-  const double i00 = c.i00, i01 = c.i01, i02 = c.i02, i10 = c.i10, i11 = c.i11, i12 = c.i12, i20 = c.i20,
-               i21 = c.i21, i22 = c.i22;
-  const double n00 = c.n00, n01 = c.n01, n02 = c.n02, n10 = c.n10, n11 = c.n11, n12 = c.n12, n20 = c.n20,
-               n21 = c.n21, n22 = c.n22;
-  double* __restrict V[3] = {v0, v1, v2};
-  double* __restrict W[3] = {w0, w1, w2};
-#pragma omp simd
-  for (int i = 0; i < cnt; ++i) {
-    double vv[3], ww[3];
-    const double im = IM[i], ii = II[i];
-    for (int d = 0; d < 3; ++d) {
-      const double f = tl.f[d][i];
-      double a = f * im;
-      const double v = V[d][i];
-      a *= 1.0 - damp * sgn(f * (v + hdt * a));
-      vv[d] = v + dtl * a;
-      V[d][i] = vv[d];
-      const double t = tl.t[d][i];
-      double al = t * ii;
-      const double w = W[d][i];
-      al *= 1.0 - damp * sgn(t * (w + hdt * al));
-      ww[d] = w + dtl * al;
-      W[d][i] = ww[d];
-    }
-    const double s0 = s0p[i] + i00 * vv[0] + i01 * vv[1] + i02 * vv[2];
-    const double s1 = s1p[i] + i10 * vv[0] + i11 * vv[1] + i12 * vv[2];
-    const double s2 = s2p[i] + i20 * vv[0] + i21 * vv[1] + i22 * vv[2];
-    s0p[i] = s0; s1p[i] = s1; s2p[i] = s2;
-    const double d0 = s0 - r0[i], d1 = s1 - r1[i], d2_ = s2 - r2[i];
-    const double x0 = n00 * d0 + n01 * d1 + n02 * d2_, x1 = n10 * d0 + n11 * d1 + n12 * d2_,
-                 x2 = n20 * d0 + n21 * d1 + n22 * d2_;
-    tl.d2[i] = x0 * x0 + x1 * x1 + x2 * x2;
-    if constexpr (Orient) {
-      // orientation (output.orientations): first-order quaternion update q += dt/2 (0, w) q,
-      // renormalised by one Newton step of 1/sqrt (|q| stays 1 to O(dt^4 w^4))
-      const double aw = q0[i], ax = q1[i], ay = q2[i], az = q3[i];
-      const double bx = hdt * ww[0], by = hdt * ww[1], bz = hdt * ww[2];
-      const double qw = aw - bx * ax - by * ay - bz * az;
-      const double qx = ax + bx * aw + by * az - bz * ay;
-      const double qy = ay - bx * az + by * aw + bz * ax;
-      const double qz = az + bx * ay - by * ax + bz * aw;
-      const double qn = 0.5 * (3.0 - (qw * qw + qx * qx + qy * qy + qz * qz));
-      q0[i] = qw * qn; q1[i] = qx * qn; q2[i] = qy * qn; q3[i] = qz * qn;
-    }
-  }
-}
-#define MUNSAT_TILE_ARGS Tile& tl, int cnt, const IntegConsts& c, double* v0, double* v1, double* v2, \
-    double* w0, double* w1, double* w2, double* s0p, double* s1p, double* s2p, const double* r0, \
-    const double* r1, const double* r2, double* q0, double* q1, double* q2, double* q3, const double* IM, \
-    const double* II
-#define MUNSAT_TILE_CALL tl, cnt, c, v0, v1, v2, w0, w1, w2, s0p, s1p, s2p, r0, r1, r2, q0, q1, q2, q3, IM, II
-template <bool Orient> void tile_default(MUNSAT_TILE_ARGS) { tile_body<Orient>(MUNSAT_TILE_CALL); }
-#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
-template <bool Orient>
-__attribute__((target("sse4.2,popcnt"))) void tile_sse42(MUNSAT_TILE_ARGS) { tile_body<Orient>(MUNSAT_TILE_CALL); }
-template <bool Orient>
-__attribute__((target("avx2"))) void tile_avx2(MUNSAT_TILE_ARGS) { tile_body<Orient>(MUNSAT_TILE_CALL); }
-#else
-template <bool Orient> void tile_sse42(MUNSAT_TILE_ARGS) { tile_body<Orient>(MUNSAT_TILE_CALL); }
-template <bool Orient> void tile_avx2(MUNSAT_TILE_ARGS) { tile_body<Orient>(MUNSAT_TILE_CALL); }
-#endif
-using TileFn = void (*)(MUNSAT_TILE_ARGS);
-#undef MUNSAT_TILE_ARGS
-#undef MUNSAT_TILE_CALL
+constexpr double kHuge = std::numeric_limits<double>::infinity();
 
-// The forces of spheres [i0, i1) into the tile: from the force pass's per-sphere loads (adding the
-// boundary pairs, in their CSR order, when the pass left that to the integrator), or from p.f / p.t.
-void load_tile(Tile& tl, std::size_t i0, std::size_t i1, ForcesAt at, const Particles& p, const Pairs& pairs,
-               const SphereLoad* __restrict loads) {
-  for (std::size_t i = i0; i < i1; ++i) {
-    const std::size_t m = i - i0;
-    if (at == ForcesAt::kParticles) {
-      for (int d = 0; d < 3; ++d) { tl.f[d][m] = p.f[d][i]; tl.t[d][m] = p.t[d][i]; }
-      continue;
-    }
-    const SphereLoad A = at == ForcesAt::kLoadsWithoutBoundary ? with_boundary_pairs(loads[i], i, pairs) : loads[i];
-    tl.f[0][m] = A.fx; tl.f[1][m] = A.fy; tl.f[2][m] = A.fz;
-    tl.t[0][m] = A.tx; tl.t[1][m] = A.ty; tl.t[2][m] = A.tz;
-  }
+// The spheres' arrays one step reads or writes besides the packed kinematics.
+struct StepArrays {
+  const double* sref[3];  // reduced positions at the last list build
+  const double* inv_m;
+  const double* inv_I;
+  double* q[4];           // orientations (written only with Orient)
+  const double* f[3];     // forces and torques in Particles (ForcesAt::kParticles)
+  const double* t[3];
+};
+
+// The largest squared displacement so far with sphere i's (NaN counts as huge: the health check
+// sees it).
+inline double max_d2(double maxd2, double d2) {
+#ifndef MUNSAT_NO_HEALTH_CHECK
+  return std::max(maxd2, d2 <= kHuge ? d2 : kHuge);
+#else
+  return std::max(maxd2, d2);
+#endif
 }
+
+// Orientation: first-order quaternion update q += dt/2 (0, w) q with the new angular velocity,
+// renormalised by one Newton step of 1/sqrt (|q| stays 1 to O(dt^4 w^4)).
+inline void rotate(double* const q[4], std::size_t i, double hdt, double wx, double wy, double wz) {
+  const double aw = q[0][i], ax = q[1][i], ay = q[2][i], az = q[3][i];
+  const double bx = hdt * wx, by = hdt * wy, bz = hdt * wz;
+  const double qw = aw - bx * ax - by * ay - bz * az;
+  const double qx = ax + bx * aw + by * az - bz * ay;
+  const double qy = ay - bx * az + by * aw + bz * ax;
+  const double qz = az + bx * ay - by * ax + bz * aw;
+  const double qn = 0.5 * (3.0 - (qw * qw + qx * qx + qy * qy + qz * qz));
+  q[0][i] = qw * qn; q[1][i] = qx * qn; q[2][i] = qy * qn; q[3][i] = qz * qn;
+}
+
+template <bool Orient>
+double range_scalar(std::size_t a0, std::size_t a1, ForcesAt at, const Pairs& pairs, const SphereLoad* __restrict loads,
+                    PackedPosition* __restrict KP, PackedVelocity* __restrict KV, const StepArrays& A,
+                    const IntegConsts& c, double maxd2) {
+  for (std::size_t i = a0; i < a1; ++i) {
+    double F[3], T[3];
+    if (at == ForcesAt::kParticles) {
+      for (int d = 0; d < 3; ++d) { F[d] = A.f[d][i]; T[d] = A.t[d][i]; }
+    } else {
+      const SphereLoad& L = loads[i];
+      F[0] = L.fx; F[1] = L.fy; F[2] = L.fz; T[0] = L.tx; T[1] = L.ty; T[2] = L.tz;
+      if (at == ForcesAt::kLoadsWithoutBoundary)
+        for (std::int32_t e = pairs.boff[i]; e < pairs.boff[i + 1]; ++e) {
+          const Pairs::BoundaryOut& o = pairs.bout[static_cast<std::size_t>(e)];
+          F[0] += o.fx; F[1] += o.fy; F[2] += o.fz;
+          T[0] -= o.tx; T[1] -= o.ty; T[2] -= o.tz;
+        }
+    }
+    PackedVelocity& V = KV[i];
+    PackedPosition& P = KP[i];
+    const double im = A.inv_m[i], ii = A.inv_I[i];
+    const double v_old[3] = {V.vx, V.vy, V.vz}, w_old[3] = {V.wx, V.wy, V.wz};
+    double vv[3], ww[3];
+    for (int d = 0; d < 3; ++d) {
+      double a = F[d] * im;
+      a *= 1.0 - c.damp * sgn(F[d] * (v_old[d] + c.hdt * a));
+      vv[d] = v_old[d] + c.dtl * a;
+      double al = T[d] * ii;
+      al *= 1.0 - c.damp * sgn(T[d] * (w_old[d] + c.hdt * al));
+      ww[d] = w_old[d] + c.dtl * al;
+    }
+    const double s0 = P.sx + c.i00 * vv[0] + c.i01 * vv[1] + c.i02 * vv[2];
+    const double s1 = P.sy + c.i10 * vv[0] + c.i11 * vv[1] + c.i12 * vv[2];
+    const double s2 = P.sz + c.i20 * vv[0] + c.i21 * vv[1] + c.i22 * vv[2];
+    const double d0 = s0 - A.sref[0][i], d1 = s1 - A.sref[1][i], d2 = s2 - A.sref[2][i];
+    const double x0 = c.n00 * d0 + c.n01 * d1 + c.n02 * d2, x1 = c.n10 * d0 + c.n11 * d1 + c.n12 * d2,
+                 x2 = c.n20 * d0 + c.n21 * d1 + c.n22 * d2;
+    P.sx = s0; P.sy = s1; P.sz = s2;
+    V = {vv[0], vv[1], vv[2], 0.0, ww[0], ww[1], ww[2], 0.0};
+    if constexpr (Orient) rotate(A.q, i, c.hdt, ww[0], ww[1], ww[2]);
+    maxd2 = max_d2(maxd2, x0 * x0 + x1 * x1 + x2 * x2);
+  }
+  return maxd2;
+}
+
+#if defined(__GNUC__) && defined(__x86_64__)
+// The damped velocity update of the scalar variant in lanes (x, y, z, -), the fourth lane 0:
+// a = x inv; a *= 1 - damping sgn(x (u + dt/2 a)); u + dt a.
+__attribute__((target("avx2"), always_inline)) inline __m256d damped_avx2(__m256d x, __m256d u, __m256d inv,
+                                                                         __m256d damp, __m256d hdt, __m256d dtl) {
+  const __m256d one = _mm256_set1_pd(1.0), zero = _mm256_setzero_pd();
+  __m256d a = _mm256_mul_pd(x, inv);
+  const __m256d g = _mm256_mul_pd(x, _mm256_add_pd(u, _mm256_mul_pd(hdt, a)));
+  const __m256d sg = _mm256_sub_pd(_mm256_and_pd(_mm256_cmp_pd(g, zero, _CMP_GT_OQ), one),
+                                   _mm256_and_pd(_mm256_cmp_pd(g, zero, _CMP_LT_OQ), one));
+  a = _mm256_mul_pd(a, _mm256_sub_pd(one, _mm256_mul_pd(damp, sg)));
+  return _mm256_blend_pd(_mm256_add_pd(u, _mm256_mul_pd(dtl, a)), zero, 8);
+}
+
+// Lanes (x, y, z, -): the fourth lane of the velocities is kept 0 and that of the position is the
+// radius, as the force pass packs them.
+template <bool Orient>
+__attribute__((target("avx2"))) double range_avx2(std::size_t a0, std::size_t a1, ForcesAt at, const Pairs& pairs,
+                                                  const SphereLoad* __restrict loads, PackedPosition* __restrict KP,
+                                                  PackedVelocity* __restrict KV, const StepArrays& A,
+                                                  const IntegConsts& c, double maxd2) {
+  const __m256d damp = _mm256_set1_pd(c.damp), hdt = _mm256_set1_pd(c.hdt), dtl = _mm256_set1_pd(c.dtl);
+  const __m256d C0 = _mm256_set_pd(0.0, c.i20, c.i10, c.i00), C1 = _mm256_set_pd(0.0, c.i21, c.i11, c.i01),
+                C2 = _mm256_set_pd(0.0, c.i22, c.i12, c.i02);
+  const __m256d N0 = _mm256_set_pd(0.0, c.n20, c.n10, c.n00), N1 = _mm256_set_pd(0.0, c.n21, c.n11, c.n01),
+                N2 = _mm256_set_pd(0.0, c.n22, c.n12, c.n02);
+  const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
+  for (std::size_t i = a0; i < a1; ++i) {
+    __m256d F, T;
+    if (at == ForcesAt::kParticles) {
+      F = _mm256_set_pd(0.0, A.f[2][i], A.f[1][i], A.f[0][i]);
+      T = _mm256_set_pd(0.0, A.t[2][i], A.t[1][i], A.t[0][i]);
+    } else {
+      F = _mm256_maskload_pd(&loads[i].fx, xyz);
+      T = _mm256_maskload_pd(&loads[i].tx, xyz);
+      if (at == ForcesAt::kLoadsWithoutBoundary)
+        for (std::int32_t e = pairs.boff[i]; e < pairs.boff[i + 1]; ++e) {
+          const Pairs::BoundaryOut& o = pairs.bout[static_cast<std::size_t>(e)];
+          F = _mm256_add_pd(F, _mm256_maskload_pd(&o.fx, xyz));
+          T = _mm256_sub_pd(T, _mm256_maskload_pd(&o.tx, xyz));
+        }
+    }
+    const __m256d Vn = damped_avx2(F, _mm256_load_pd(&KV[i].vx), _mm256_set1_pd(A.inv_m[i]), damp, hdt, dtl);
+    const __m256d Wn = damped_avx2(T, _mm256_load_pd(&KV[i].wx), _mm256_set1_pd(A.inv_I[i]), damp, hdt, dtl);
+    const __m256d S = _mm256_load_pd(&KP[i].sx);
+    __m256d Sn = _mm256_add_pd(S, _mm256_mul_pd(C0, _mm256_permute4x64_pd(Vn, 0x00)));
+    Sn = _mm256_add_pd(Sn, _mm256_mul_pd(C1, _mm256_permute4x64_pd(Vn, 0x55)));
+    Sn = _mm256_blend_pd(_mm256_add_pd(Sn, _mm256_mul_pd(C2, _mm256_permute4x64_pd(Vn, 0xAA))), S, 8);
+    const __m256d D = _mm256_sub_pd(Sn, _mm256_set_pd(0.0, A.sref[2][i], A.sref[1][i], A.sref[0][i]));
+    __m256d X = _mm256_add_pd(_mm256_mul_pd(N0, _mm256_permute4x64_pd(D, 0x00)),
+                              _mm256_mul_pd(N1, _mm256_permute4x64_pd(D, 0x55)));
+    X = _mm256_add_pd(X, _mm256_mul_pd(N2, _mm256_permute4x64_pd(D, 0xAA)));
+    const __m256d XX = _mm256_mul_pd(X, X);
+    const __m128d lo = _mm256_castpd256_pd128(XX), hi = _mm256_extractf128_pd(XX, 1);
+    const double d2 = _mm_cvtsd_f64(_mm_add_sd(_mm_add_sd(lo, _mm_unpackhi_pd(lo, lo)), hi));
+    _mm256_store_pd(&KV[i].vx, Vn);
+    _mm256_store_pd(&KV[i].wx, Wn);
+    _mm256_store_pd(&KP[i].sx, Sn);
+    if constexpr (Orient) {
+      alignas(32) double w[4];
+      _mm256_store_pd(w, Wn);
+      rotate(A.q, i, c.hdt, w[0], w[1], w[2]);
+    }
+    maxd2 = max_d2(maxd2, d2);
+  }
+  return maxd2;
+}
+#else
+template <bool Orient>
+double range_avx2(std::size_t a0, std::size_t a1, ForcesAt at, const Pairs& pairs, const SphereLoad* __restrict loads,
+                  PackedPosition* __restrict KP, PackedVelocity* __restrict KV, const StepArrays& A,
+                  const IntegConsts& c, double maxd2) {
+  return range_scalar<Orient>(a0, a1, at, pairs, loads, KP, KV, A, c, maxd2);
+}
+#endif
+// The packed copies from the spheres' arrays (as the force pass makes them).
+void pack_kinematics(const Particles& p, KinematicsSnapshot& kin) {
+  const std::size_t n = p.size();
+  kin.pos.resize(n);
+  kin.vel.resize(n);
+#pragma omp parallel for schedule(static) if (n > 1000)
+  for (std::size_t k = 0; k < n; ++k) {
+    kin.pos[k] = {p.s[0][k], p.s[1][k], p.s[2][k], p.r[k]};
+    kin.vel[k] = {p.v[0][k], p.v[1][k], p.v[2][k], 0.0, p.w[0][k], p.w[1][k], p.w[2][k], 0.0};
+  }
+  kin.valid = true;
+}
+
+using RangeFn = double (*)(std::size_t, std::size_t, ForcesAt, const Pairs&, const SphereLoad*, PackedPosition*,
+                           PackedVelocity*, const StepArrays&, const IntegConsts&, double);
 
 }  // namespace
 
 double Integrator::step(Particles& p, const Pairs& pairs, const ForcePass& forces, Mat3& H, const Mat3& L, double dt,
                         double damping, bool orientations, KinematicsSnapshot& kin) {
   const std::size_t n = p.size();
+  if (!kin.valid) pack_kinematics(p, kin);  // the spheres were changed since the force pass
   const Mat3 Hn = (Mat3::Identity() + L * dt) * H;
   const Mat3 Hi = Hn.inverse();
   const IntegConsts ic{dt, damping, 0.5 * dt,
                        Hi(0, 0) * dt, Hi(0, 1) * dt, Hi(0, 2) * dt, Hi(1, 0) * dt, Hi(1, 1) * dt, Hi(1, 2) * dt,
                        Hi(2, 0) * dt, Hi(2, 1) * dt, Hi(2, 2) * dt,
                        Hn(0, 0), Hn(0, 1), Hn(0, 2), Hn(1, 0), Hn(1, 1), Hn(1, 2), Hn(2, 0), Hn(2, 1), Hn(2, 2)};
-  double* __restrict V[3] = {p.v[0].data(), p.v[1].data(), p.v[2].data()};
-  double* __restrict W[3] = {p.w[0].data(), p.w[1].data(), p.w[2].data()};
-  double* __restrict S[3] = {p.s[0].data(), p.s[1].data(), p.s[2].data()};
-  const double* __restrict R[3] = {p.sref[0].data(), p.sref[1].data(), p.sref[2].data()};
-  double* __restrict Q[4] = {p.q[0].data(), p.q[1].data(), p.q[2].data(), p.q[3].data()};
-  const double* __restrict IM = p.inv_m.data();
-  const double* __restrict II = p.inv_I.data();
-  const double* __restrict RR = p.r.data();
-  kin.pos.resize(n);
-  kin.vel.resize(n);
+  const StepArrays arrays{{p.sref[0].data(), p.sref[1].data(), p.sref[2].data()}, p.inv_m.data(), p.inv_I.data(),
+                          {p.q[0].data(), p.q[1].data(), p.q[2].data(), p.q[3].data()},
+                          {p.f[0].data(), p.f[1].data(), p.f[2].data()}, {p.t[0].data(), p.t[1].data(), p.t[2].data()}};
   PackedPosition* __restrict KP = kin.pos.data();
   PackedVelocity* __restrict KV = kin.vel.data();
   const ForcesAt at = forces.loads.size() == n ? forces.forces_at : ForcesAt::kParticles;
   const SphereLoad* __restrict loads = forces.loads.data();
-  const int simd = simd_level();
-  const TileFn tile = orientations ? (simd == 2 ? tile_avx2<true> : simd == 1 ? tile_sse42<true> : tile_default<true>)
-                                    : (simd == 2 ? tile_avx2<false> : simd == 1 ? tile_sse42<false> : tile_default<false>);
+  const bool avx2 = simd_level() == 2;
+  const RangeFn range = orientations ? (avx2 ? range_avx2<true> : range_scalar<true>)
+                                     : (avx2 ? range_avx2<false> : range_scalar<false>);
   // the same chunks per thread as the force pass (split_chunks): each thread moves the spheres
   // whose forces it summed, and its caches keep them for the next force pass
   const auto weights = chunk_weights(pairs);
   double maxd2 = 0.0;
-  [[maybe_unused]] constexpr double kHuge = std::numeric_limits<double>::infinity();
 #pragma omp parallel if (n > 1000) reduction(max : maxd2)
   {
-    Tile tl;  // per thread
     const ChunkRange mine = split_chunks<kPartChunks>(weights, omp_get_num_threads(), omp_get_thread_num());
     for (int qc = 0; qc < mine.count; ++qc) {
       const int ch = (mine.first + qc) % kPartChunks;
       const std::size_t a0 = n * ch / kPartChunks, a1 = n * (ch + 1) / kPartChunks;
-      for (std::size_t i0 = a0; i0 < a1; i0 += kTile) {
-        const std::size_t i1 = std::min(a1, i0 + kTile);
-        load_tile(tl, i0, i1, at, p, pairs, loads);
-        tile(tl, static_cast<int>(i1 - i0), ic, V[0] + i0, V[1] + i0, V[2] + i0, W[0] + i0, W[1] + i0, W[2] + i0,
-             S[0] + i0, S[1] + i0, S[2] + i0, R[0] + i0, R[1] + i0, R[2] + i0, Q[0] + i0, Q[1] + i0, Q[2] + i0,
-             Q[3] + i0, IM + i0, II + i0);
-        for (std::size_t i = i0; i < i1; ++i) {
-          KP[i] = {S[0][i], S[1][i], S[2][i], RR[i]};
-          KV[i] = {V[0][i], V[1][i], V[2][i], 0.0, W[0][i], W[1][i], W[2][i], 0.0};
-#ifndef MUNSAT_NO_HEALTH_CHECK
-          maxd2 = std::max(maxd2, tl.d2[i - i0] <= kHuge ? tl.d2[i - i0] : kHuge);  // NaN counts as huge: the health check sees it
-#else
-          maxd2 = std::max(maxd2, tl.d2[i - i0]);
-#endif
-        }
-      }
+      maxd2 = range(a0, a1, at, pairs, loads, KP, KV, arrays, ic, maxd2);
     }
   }
   H = Hn;
-  kin.valid = true;
+  kin.ahead = true;
   return std::sqrt(maxd2);
 }
 

@@ -12,7 +12,9 @@ namespace munsat::runtime {
 
 struct Integrator {
   // One step with the forces the last force pass left (ForcePass::forces_at tells where), the same
-  // chunks per thread as the force pass; writes the kinematics snapshot the next force pass reads.
+  // chunks per thread as the force pass. Advances positions and velocities in the packed
+  // kinematics only (made from p first when not valid) and marks them ahead of p.s / p.v / p.w
+  // (Engine::particles() writes them back); orientations, with `orientations`, in p.q.
   // Returns the largest fluctuating displacement since the last list build (m).
   static double step(Particles& p, const Pairs& pairs, const ForcePass& forces, Mat3& H, const Mat3& L, double dt,
                      double damping, bool orientations, KinematicsSnapshot& kin);

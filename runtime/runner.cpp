@@ -107,7 +107,7 @@ void Runner::init_particles() {
   for (std::size_t k = 0; k < sc.positions.size(); ++k) {
     const auto& P = sc.positions[k];
     const Vec3 s = Hi * Vec3(P[0], P[1], P[2]);
-    eng.p.add(s, P[3], sc.density, static_cast<std::int64_t>(k));
+    eng.edit_particles().add(s, P[3], sc.density, static_cast<std::int64_t>(k));
   }
   eng.need_build = true;
   eng.invalidate_kinematics();
@@ -134,8 +134,8 @@ Measure Runner::measure() {
   m.volume = eng.volume();
   eng.coordination(m.z, m.z_mech, m.n_contacts, m.n_rattlers);
   m.z_near = std::numeric_limits<double>::quiet_NaN();
-  if (std::isfinite(sc.near_range) && !eng.p.r.empty())
-    m.z_near = 2.0 * static_cast<double>(count_near_pairs(eng.p, eng.H, sc.near_range)) / static_cast<double>(eng.p.size());
+  if (std::isfinite(sc.near_range) && eng.size() > 0)
+    m.z_near = 2.0 * static_cast<double>(count_near_pairs(eng.particles(), eng.H, sc.near_range)) / static_cast<double>(eng.size());
   m.unbalanced = eng.unbalanced;
   m.kinetic = eng.kinetic_energy();
   m.dt = eng.dt;
@@ -297,13 +297,14 @@ void Runner::export_packing(const std::string& path) const {
   o << "# munsat-run packing: line 2 = cell matrix H (row-major, columns = edge vectors, m); then x y z r (m)\n";
   o << fmt::format("{:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", eng.H(0, 0), eng.H(0, 1),
                    eng.H(0, 2), eng.H(1, 0), eng.H(1, 1), eng.H(1, 2), eng.H(2, 0), eng.H(2, 1), eng.H(2, 2));
-  std::vector<std::size_t> order(eng.p.size());
-  for (std::size_t k = 0; k < order.size(); ++k) order[static_cast<std::size_t>(eng.p.id[k])] = k;
+  const Particles& p = eng.particles();
+  std::vector<std::size_t> order(p.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[static_cast<std::size_t>(p.id[k])] = k;
   for (std::size_t k : order) {
-    Vec3 s(eng.p.s[0][k], eng.p.s[1][k], eng.p.s[2][k]);
+    Vec3 s(p.s[0][k], p.s[1][k], p.s[2][k]);
     for (int d = 0; d < 3; ++d) s[d] -= std::floor(s[d]);
     const Vec3 x = eng.H * s;
-    o << fmt::format("{:.17g} {:.17g} {:.17g} {:.17g}\n", x[0], x[1], x[2], eng.p.r[k]);
+    o << fmt::format("{:.17g} {:.17g} {:.17g} {:.17g}\n", x[0], x[1], x[2], p.r[k]);
   }
   write_file_atomically(path, o.str());
 }
@@ -338,7 +339,7 @@ void Runner::print_summary(const char* simd, const std::string& ck) {
              omp_wait_description(), simd);
   fmt::print("  final: p_cont = {:.3f} kPa, q_cont = {:.3f} kPa, porosity = {:.4f}, coordination = {:.3f} "
              "(mechanical {:.3f}, {} rattlers of {}), ||eps|| = {:.4g}, eps_v = {:.4g}\n",
-             m.p / 1e3, m.q / 1e3, m.porosity, m.z, m.z_mech, m.n_rattlers, eng.p.size(), m.eps_norm, m.eps_v);
+             m.p / 1e3, m.q / 1e3, m.porosity, m.z, m.z_mech, m.n_rattlers, eng.size(), m.eps_norm, m.eps_v);
   if (m.wet) {
     std::int64_t at_gap = 0;
     for (std::size_t k = 0; k < eng.pairs.size(); ++k) at_gap += eng.pairs.bridge[k] && !eng.pairs.touching[k];

@@ -80,11 +80,11 @@ void Runner::generate(const StageSpec& s) {
                                    "(random insertion works up to a solid fraction of about 0.3; method quench "
                                    "reaches {})", n, kQuenchMinPorosity));
   }
-  eng.p = Particles{};
+  eng.edit_particles() = Particles{};
   eng.pairs = Pairs{};
   eng.H = Lc * Mat3::Identity();
   eng.L.setZero();
-  for (std::size_t k = 0; k < n; ++k) eng.p.add(xs[k] / Lc, r[k], sc.density, static_cast<std::int64_t>(k));
+  for (std::size_t k = 0; k < n; ++k) eng.edit_particles().add(xs[k] / Lc, r[k], sc.density, static_cast<std::int64_t>(k));
   eng.need_build = true;
   eng.invalidate_kinematics();
   eng.update_dt();
@@ -99,7 +99,7 @@ void Runner::start_stage() {
     generate(s);
     if (!opt.quiet)
       fmt::print("stage {} generate: {} spheres, cell {:.4g} m, porosity {:.4f}, dt {:.4g} s\n", s.file_index,
-                 eng.p.size(), eng.H(0, 0), eng.porosity(), eng.dt);
+                 eng.size(), eng.H(0, 0), eng.porosity(), eng.dt);
     return;
   }
   eng.set_friction_deg(s.type == StageType::compact ? s.friction_deg : sc.friction_deg);

@@ -43,8 +43,8 @@ std::atomic<int>& WetCoupling::lookups_loaded() {
 Vec3 branch_vector(const Engine& eng, std::size_t k) {
   const auto& P = eng.pairs;
   const int i = P.i[k], j = P.j[k];
-  const Vec3 ds(eng.p.s[0][j] - eng.p.s[0][i] + P.shift[0][k], eng.p.s[1][j] - eng.p.s[1][i] + P.shift[1][k],
-                eng.p.s[2][j] - eng.p.s[2][i] + P.shift[2][k]);
+  const Vec3 ds(eng.particles().s[0][j] - eng.particles().s[0][i] + P.shift[0][k], eng.particles().s[1][j] - eng.particles().s[1][i] + P.shift[1][k],
+                eng.particles().s[2][j] - eng.particles().s[2][i] + P.shift[2][k]);
   return eng.H * ds;
 }
 
@@ -103,8 +103,8 @@ void WetCoupling::set_capillary_pressure(Engine& eng, double u_c, const std::str
   auto& P = eng.pairs;
   for (std::size_t k = 0; k < P.size(); ++k) {
     if (!P.bridge[k]) continue;
-    const double gap = branch_vector(eng, k).norm() - eng.p.r[P.i[k]] - eng.p.r[P.j[k]];
-    P.set_bridge(k, lookup_->pair(eng.p.r[P.i[k]], eng.p.r[P.j[k]]));
+    const double gap = branch_vector(eng, k).norm() - eng.particles().r[P.i[k]] - eng.particles().r[P.j[k]];
+    P.set_bridge(k, lookup_->pair(eng.particles().r[P.i[k]], eng.particles().r[P.j[k]]));
     if (P.capillary.bridge[k].ruptured(gap)) P.clear_bridge(k);  // drying: beyond the new rupture distance
   }
   update_range(eng);
@@ -128,7 +128,7 @@ std::int64_t WetCoupling::form_distant(Engine& eng) {
   std::int64_t formed = 0;
   for (std::size_t k = 0; k < P.size(); ++k) {
     if (P.bridge[k]) continue;
-    const double ri = eng.p.r[P.i[k]], rj = eng.p.r[P.j[k]];
+    const double ri = eng.particles().r[P.i[k]], rj = eng.particles().r[P.j[k]];
     const double gap = branch_vector(eng, k).norm() - ri - rj;
     PairBridge b = lookup_->pair(ri, rj);
     if (b.ruptured(gap)) continue;
@@ -142,7 +142,7 @@ void WetCoupling::restore_bridges(Engine& eng) {
   auto& P = eng.pairs;
   P.size_wet();
   for (std::size_t k = 0; k < P.size(); ++k)
-    if (P.bridge[k]) P.set_bridge(k, lookup_->pair(eng.p.r[P.i[k]], eng.p.r[P.j[k]]));
+    if (P.bridge[k]) P.set_bridge(k, lookup_->pair(eng.particles().r[P.i[k]], eng.particles().r[P.j[k]]));
 }
 
 WetMeasure WetCoupling::measure(const Engine& eng) const {
@@ -169,7 +169,7 @@ WetMeasure WetCoupling::measure(const Engine& eng) const {
       const PairBridge& b = P.capillary.bridge[k];
       const Vec3 l = branch_vector(eng, k);
       const double d = l.norm();
-      const double ri = eng.p.r[P.i[k]], rj = eng.p.r[P.j[k]];
+      const double ri = eng.particles().r[P.i[k]], rj = eng.particles().r[P.j[k]];
       const double gap = d - ri - rj;
       if (b.ruptured(gap)) continue;  // breaks at the next force pass
       const Vec3 n = l / d;
@@ -201,7 +201,7 @@ WetMeasure WetCoupling::measure(const Engine& eng) const {
   }
   const double V = eng.volume(), iv = 1.0 / V;
   double vs = 0.0;
-  for (double r : eng.p.r) vs += 4.0 / 3.0 * kPi * r * r * r;
+  for (double r : eng.particles().r) vs += 4.0 / 3.0 * kPi * r * r * r;
   m.n_bridges = t.n;
   m.water_volume = t.vol;
   m.void_volume = V - vs;

@@ -17,7 +17,7 @@ inline runtime::Engine engine_in_cell(const runtime::EngineParams& ep, const run
   e.set_params(ep);
   e.H = edges.asDiagonal();
   for (std::size_t k = 0; k < x.size(); ++k)
-    e.p.add(runtime::Vec3(x[k][0] / edges[0], x[k][1] / edges[1], x[k][2] / edges[2]), r[k], ep.density,
+    e.edit_particles().add(runtime::Vec3(x[k][0] / edges[0], x[k][1] / edges[1], x[k][2] / edges[2]), r[k], ep.density,
             static_cast<std::int64_t>(k));
   e.update_dt();
   return e;
@@ -25,8 +25,8 @@ inline runtime::Engine engine_in_cell(const runtime::EngineParams& ep, const run
 
 // The index of the sphere with this id (SIZE_MAX when there is none).
 inline std::size_t index_of_id(const runtime::Engine& e, std::int64_t id) {
-  for (std::size_t k = 0; k < e.p.size(); ++k)
-    if (e.p.id[k] == id) return k;
+  for (std::size_t k = 0; k < e.size(); ++k)
+    if (e.particles().id[k] == id) return k;
   return SIZE_MAX;
 }
 

@@ -80,8 +80,8 @@ RunOptions with_threads(int threads, std::int64_t stop_after = -1) {
 void expect_same_state(const Engine& a, const Engine& b, const std::string& what) {
   EXPECT_EQ(a.step, b.step) << what;
   for (int d = 0; d < 3; ++d) {
-    EXPECT_TRUE(a.p.s[d] == b.p.s[d]) << what << ": positions";
-    EXPECT_TRUE(a.p.w[d] == b.p.w[d]) << what << ": spins";
+    EXPECT_TRUE(a.particles().s[d] == b.particles().s[d]) << what << ": positions";
+    EXPECT_TRUE(a.particles().w[d] == b.particles().w[d]) << what << ": spins";
     EXPECT_TRUE(a.pairs.fs[d] == b.pairs.fs[d]) << what << ": tangential history";
     EXPECT_TRUE(a.pairs.rolling[d] == b.pairs.rolling[d]) << what << ": rolling history";
   }

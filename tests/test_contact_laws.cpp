@@ -44,8 +44,8 @@ double g_star() { return kYoung / (2.0 * (1.0 + kPoisson)) / (2.0 * (2.0 - kPois
 
 // Holds sphere k in place (it still turns when free_rotation).
 void hold(Engine& e, std::size_t k, bool free_rotation) {
-  e.p.inv_m[k] = 0.0;
-  if (!free_rotation) e.p.inv_I[k] = 0.0;
+  e.edit_particles().inv_m[k] = 0.0;
+  if (!free_rotation) e.edit_particles().inv_I[k] = 0.0;
 }
 }  // namespace
 
@@ -61,8 +61,8 @@ TEST(ContactLaws, HertzHeadOnCollisionMatchesContactTimeAndPeakForce) {
   const double fmax = 4.0 / 3.0 * e_star() * std::sqrt(rstar) * std::pow(dmax, 1.5);
   const double dt = tc / 4000.0;
   Engine e = make(hertz_mindlin(30.0, dt), {Vec3(0.008, 0.01, 0.01), Vec3(0.008 + 2 * r + 2e-7, 0.01, 0.01)}, {r, r});
-  e.p.v[0][0] = v0;
-  e.p.v[0][1] = -v0;
+  e.edit_particles().v[0][0] = v0;
+  e.edit_particles().v[0][1] = -v0;
   const double ke0 = e.kinetic_energy();
   std::int64_t steps_in_contact = 0;
   double peak = 0.0;
@@ -91,7 +91,7 @@ TEST(ContactLaws, MindlinTangentialStiffnessAndCoulombCap) {
   const double r = 1e-3, delta = 2e-6, w = 0.3, phi = 25.0, dt = 1e-6;
   Engine e = make(hertz_mindlin(phi, dt), {Vec3(0.008, 0.01, 0.01), Vec3(0.008 + 2 * r - delta, 0.01, 0.01)}, {r, r});
   const std::size_t j = index_of_id(e, 1);
-  e.p.w[2][j] = w;  // j's contact point moves along -y at r w (fixed positions: forces only)
+  e.edit_particles().w[2][j] = w;  // j's contact point moves along -y at r w (fixed positions: forces only)
   const double rstar = r / 2.0;
   const double kt = 8.0 * g_star() * std::sqrt(rstar * delta);
   const double fn = 4.0 / 3.0 * e_star() * std::sqrt(rstar) * std::pow(delta, 1.5);
@@ -137,8 +137,8 @@ TEST(ContactLaws, ObliqueImpactInGrossSlidingTransfersMuTimesTheNormalImpulse) {
   Engine e = make(hertz_mindlin(phi, dt), {Vec3(0.008, 0.01, 0.01), Vec3(0.008 + 2 * r + 2e-7, 0.01, 0.01)}, {r, r});
   for (std::int64_t id : {0, 1}) {
     const std::size_t k = index_of_id(e, id);
-    e.p.v[0][k] = id == 0 ? vn : -vn;
-    e.p.w[2][k] = w0;
+    e.edit_particles().v[0][k] = id == 0 ? vn : -vn;
+    e.edit_particles().w[2][k] = w0;
   }
   bool was = false, done = false;
   for (int s = 0; s < 2000000 && !done; ++s) {
@@ -151,9 +151,9 @@ TEST(ContactLaws, ObliqueImpactInGrossSlidingTransfersMuTimesTheNormalImpulse) {
   for (std::int64_t id : {0, 1}) {
     const std::size_t k = index_of_id(e, id);
     // (the normal turns by about 2e-3 rad while the spheres move sideways: 1 % on v_n as well)
-    EXPECT_NEAR(std::abs(e.p.v[0][k]), vn, 0.01 * vn);
-    EXPECT_NEAR(std::abs(e.p.v[1][k]), 2.0 * mu * vn, 0.01 * 2.0 * mu * vn);
-    EXPECT_NEAR(w0 - e.p.w[2][k], 5.0 * mu * vn / r, 0.01 * 5.0 * mu * vn / r);
+    EXPECT_NEAR(std::abs(e.particles().v[0][k]), vn, 0.01 * vn);
+    EXPECT_NEAR(std::abs(e.particles().v[1][k]), 2.0 * mu * vn, 0.01 * 2.0 * mu * vn);
+    EXPECT_NEAR(w0 - e.particles().w[2][k], 5.0 * mu * vn / r, 0.01 * 5.0 * mu * vn / r);
   }
 }
 
@@ -179,16 +179,16 @@ TEST(ContactLaws, RollingResistanceStopsTheRollingAsTheModelsSolution) {
   const std::size_t i = index_of_id(e, 0), j = index_of_id(e, 1);
   hold(e, i, true);
   hold(e, j, false);
-  e.p.w[2][i] = w0;
+  e.edit_particles().w[2][i] = w0;
   double t = 0.0, t_zero = -1.0, worst = 0.0;
   for (int s = 0; s < 40000 && t_zero < 0.0; ++s) {
-    const double w_before = e.p.w[2][index_of_id(e, 0)];
+    const double w_before = e.particles().w[2][index_of_id(e, 0)];
     e.advance();
     t += dt;
     const std::size_t ii = index_of_id(e, 0);
     const double m = std::hypot(e.pairs.rolling[0][0], e.pairs.rolling[1][0], e.pairs.rolling[2][0]);
     worst = std::max(worst, m / m_lim);
-    const double w_now = e.p.w[2][ii];
+    const double w_now = e.particles().w[2][ii];
     if (t > 1.2 * ts && t < 0.9 * t_stop) {  // the plastic phase: constant deceleration
       EXPECT_NEAR((w_before - w_now) / dt, m_lim / I, 1e-6 * m_lim / I) << "t " << t;
     }

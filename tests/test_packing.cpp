@@ -126,7 +126,7 @@ seed = 2
   o.quiet = true;
   Runner run(parse_scene(scene, "test", {}), o);
   run.run();
-  EXPECT_EQ(run.eng.p.size(), 800u);
+  EXPECT_EQ(run.eng.size(), 800u);
   EXPECT_NEAR(run.eng.porosity(), 0.41, 1e-12);
 }
 

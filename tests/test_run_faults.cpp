@@ -375,9 +375,9 @@ TEST(RunFaults, InconsistentCheckpointsAreRefusedNamingTheProblem) {
   } cases[] = {
       {"pair index", [](Runner& x) { x.eng.pairs.j[3] = 100000; }, "pairs[3]: particle indices ("},
       {"array length", [](Runner& x) { x.eng.pairs.kn.pop_back(); }, "pairs.kn: length"},
-      {"NaN position", [](Runner& x) { x.eng.p.s[1][7] = std::nan(""); }, "positions.y[7]: value nan is not finite"},
-      {"negative radius", [](Runner& x) { x.eng.p.r[5] = -1e-5; }, "radii[5]: value -1e-05 is not > 0"},
-      {"repeated id", [](Runner& x) { x.eng.p.id[2] = x.eng.p.id[1]; }, "particle ids[2]"},
+      {"NaN position", [](Runner& x) { x.eng.edit_particles().s[1][7] = std::nan(""); }, "positions.y[7]: value nan is not finite"},
+      {"negative radius", [](Runner& x) { x.eng.edit_particles().r[5] = -1e-5; }, "radii[5]: value -1e-05 is not > 0"},
+      {"repeated id", [](Runner& x) { x.eng.edit_particles().id[2] = x.eng.particles().id[1]; }, "particle ids[2]"},
   };
   for (const auto& c : cases) {
     const Engine saved = r.eng;

@@ -263,7 +263,7 @@ TEST(RuntimeOutput, WetVtkFramesCarryBridgesAndCapillaryForce) {
     const auto b = pt.find(tag);
     EXPECT_NE(b, std::string::npos) << name;
     std::istringstream s(pt.substr(b + tag.size()));
-    std::vector<Vec3> v(e.p.size());
+    std::vector<Vec3> v(e.size());
     for (auto& x : v) s >> x[0] >> x[1] >> x[2];
     return v;
   };

@@ -39,8 +39,8 @@ TEST(RuntimePhysics, HeadOnCollisionConservesEnergyAndMatchesContactTime) {
   const double tc = kPi * std::sqrt(mstar / kn);
   const double dt = tc / 2000.0;
   Engine e = make(Vec3(0.02, 0.02, 0.02), {Vec3(0.008, 0.01, 0.01), Vec3(0.01005, 0.01, 0.01)}, {r, r}, 0.0, 30.0, dt);
-  e.p.v[0][0] = v0;
-  e.p.v[0][1] = -v0;
+  e.edit_particles().v[0][0] = v0;
+  e.edit_particles().v[0][1] = -v0;
   const double ke0 = e.kinetic_energy();
   std::int64_t steps_in_contact = 0;
   bool was = false, done = false;
@@ -58,8 +58,8 @@ TEST(RuntimePhysics, HeadOnCollisionConservesEnergyAndMatchesContactTime) {
   EXPECT_NEAR(ke1, ke0, 1e-5 * ke0);
   // elastic rebound: the velocities are reversed
   const std::size_t a = index_of_id(e, 0), b = index_of_id(e, 1);
-  EXPECT_NEAR(e.p.v[0][a], -v0, 1e-5 * v0);
-  EXPECT_NEAR(e.p.v[0][b], v0, 1e-5 * v0);
+  EXPECT_NEAR(e.particles().v[0][a], -v0, 1e-5 * v0);
+  EXPECT_NEAR(e.particles().v[0][b], v0, 1e-5 * v0);
 }
 
 TEST(RuntimePhysics, SlidingStartsExactlyAtCoulombLimit) {
@@ -69,7 +69,7 @@ TEST(RuntimePhysics, SlidingStartsExactlyAtCoulombLimit) {
   Engine e = make(Vec3(0.02, 0.02, 0.02), {Vec3(0.008, 0.01, 0.01), Vec3(0.008 + 2 * r - delta, 0.01, 0.01)}, {r, r},
                   0.0, phi, 1e-6);
   const std::size_t j = index_of_id(e, 1), i = index_of_id(e, 0);
-  e.p.w[2][j] = w;
+  e.edit_particles().w[2][j] = w;
   const double kn = LinearNormal::stiffness_of(1e8, r, r);
   const double ks = 0.25 * kn;
   const double fn = kn * delta;
@@ -92,8 +92,8 @@ TEST(RuntimePhysics, SlidingStartsExactlyAtCoulombLimit) {
       EXPECT_LT(fsn, cap);
     }
     // torque on j: arm -(r - delta/2) x (towards i) crossed with F_s = +fsn y  ->  -(r - delta/2) fsn z
-    EXPECT_NEAR(e.p.t[2][j], -(r - delta / 2) * fsn, 1e-12 * cap * r);
-    EXPECT_NEAR(e.p.t[2][i], -(r - delta / 2) * fsn, 1e-12 * cap * r);
+    EXPECT_NEAR(e.particles().t[2][j], -(r - delta / 2) * fsn, 1e-12 * cap * r);
+    EXPECT_NEAR(e.particles().t[2][i], -(r - delta / 2) * fsn, 1e-12 * cap * r);
   }
 }
 
@@ -115,16 +115,16 @@ TEST(RuntimePhysics, PairAcrossPeriodicBoundaryInteractsLikeInside) {
     const Vec3 x1 = H * s_first, x2 = x1 + rel;
     Vec3 s2 = H.inverse() * x2;
     for (int d = 0; d < 3; ++d) s2[d] -= std::floor(s2[d]);  // wrap into the cell
-    e.p.add(s_first, r, 2650.0, 0);
-    e.p.add(s2, r * 1.1, 2650.0, 1);
-    e.p.v[0][0] = 0.01; e.p.v[1][1] = -0.02; e.p.w[2][0] = 3.0; e.p.w[0][1] = -2.0;
+    e.edit_particles().add(s_first, r, 2650.0, 0);
+    e.edit_particles().add(s2, r * 1.1, 2650.0, 1);
+    e.edit_particles().v[0][0] = 0.01; e.edit_particles().v[1][1] = -0.02; e.edit_particles().w[2][0] = 3.0; e.edit_particles().w[0][1] = -2.0;
     e.L = L;
     e.update_dt();
     for (int s = 0; s < 300; ++s) {
       e.advance();
       const std::size_t a = index_of_id(e, 0);
-      fhist.push_back(Vec3(e.p.f[0][a], e.p.f[1][a], e.p.f[2][a]));
-      fsx.push_back(e.p.t[0][a] + e.p.t[1][a] + e.p.t[2][a]);
+      fhist.push_back(Vec3(e.particles().f[0][a], e.particles().f[1][a], e.particles().f[2][a]));
+      fsx.push_back(e.particles().t[0][a] + e.particles().t[1][a] + e.particles().t[2][a]);
     }
   };
   std::vector<Vec3> fa, fb;
@@ -149,8 +149,8 @@ TEST(RuntimePhysics, StressEqualsHandComputedLoveWeberSum) {
   const std::vector<Vec3> x = {Vec3(0.0015, 0.0025, 0.0035), Vec3(0.0036, 0.0027, 0.0035), Vec3(0.0057, 0.0024, 0.0036)};
   // contacts: 0-1 (inside, |l| ~ 2.11 mm < 2.2) and 2-0 across x: l = x0 + (6 mm, 0, 0) - x2
   Engine e = make(c, x, r, 0.0, 30.0, 1e-7);
-  e.p.w[2][index_of_id(e, 1)] = 50.0;
-  e.p.w[1][index_of_id(e, 2)] = -40.0;
+  e.edit_particles().w[2][index_of_id(e, 1)] = 50.0;
+  e.edit_particles().w[1][index_of_id(e, 2)] = -40.0;
   e.compute_forces();  // contacts form and take one shear increment from the spins
   const double dt = e.dt;
   const std::vector<std::array<int, 2>> cont = {{0, 1}, {2, 0}};
@@ -194,8 +194,8 @@ TEST(RuntimePhysics, PureAffineDeformationMovesParticlesWithTheCell) {
   L << -30.0, 20.0, 5.0, 0.0, 10.0, -8.0, 4.0, 0.0, 15.0;
   e.L = L;
   const Mat3 H0 = e.H;
-  std::vector<Vec3> x0(e.p.size());
-  for (std::size_t k = 0; k < e.p.size(); ++k) x0[k] = e.position(k);
+  std::vector<Vec3> x0(e.size());
+  for (std::size_t k = 0; k < e.size(); ++k) x0[k] = e.position(k);
   Mat3 Hhand = H0;
   const int n = 5000;
   for (int s = 0; s < n; ++s) {
@@ -205,14 +205,14 @@ TEST(RuntimePhysics, PureAffineDeformationMovesParticlesWithTheCell) {
   EXPECT_EQ(e.sums.n_contacts, 0);
   EXPECT_LT((e.H - Hhand).norm(), 1e-14 * Hhand.norm());
   const Mat3 F = Hhand * H0.inverse();
-  for (std::size_t k = 0; k < e.p.size(); ++k) {
-    const std::size_t id = static_cast<std::size_t>(e.p.id[k]);
-    Vec3 s(e.p.s[0][k], e.p.s[1][k], e.p.s[2][k]);
+  for (std::size_t k = 0; k < e.size(); ++k) {
+    const std::size_t id = static_cast<std::size_t>(e.particles().id[k]);
+    Vec3 s(e.particles().s[0][k], e.particles().s[1][k], e.particles().s[2][k]);
     // the list builds may wrap s by whole cells: compare modulo the lattice
     Vec3 d = Hhand.inverse() * (F * x0[id]) - s;
     for (int c = 0; c < 3; ++c) d[c] -= std::round(d[c]);
     EXPECT_LT((Hhand * d).norm(), 1e-13 * 0.01) << k;
-    EXPECT_EQ(e.p.v[0][k], 0.0);
+    EXPECT_EQ(e.particles().v[0][k], 0.0);
   }
 }
 
@@ -231,7 +231,7 @@ TEST(RuntimePhysics, OrientationOfAFreelySpinningSphereFollowsTheExactRotation) 
     ep.damping = 0.2;  // Cundall damping acts through torques only: none here
     ep.orientations = track;
     Engine e = munsat::testing::engine_in_cell(ep, Vec3(0.02, 0.02, 0.02), {Vec3(0.01, 0.01, 0.01)}, {r});
-    for (int d = 0; d < 3; ++d) e.p.w[d][0] = w[d];
+    for (int d = 0; d < 3; ++d) e.edit_particles().w[d][0] = w[d];
     for (int s = 0; s < steps; ++s) e.advance();
     const double ang = w.norm() * dt * steps, half = 0.5 * ang;
     const Vec3 axis = w.normalized();
@@ -239,15 +239,15 @@ TEST(RuntimePhysics, OrientationOfAFreelySpinningSphereFollowsTheExactRotation) 
                              std::sin(half) * axis[2]};
     const double lag = steps * std::pow(w.norm() * dt, 3) / 12.0;  // 2.9e-6 rad
     for (int d = 0; d < 4; ++d) {
-      if (track) EXPECT_NEAR(e.p.q[d][0], exact[d], 2.0 * lag) << "component " << d;
-      else EXPECT_EQ(e.p.q[d][0], d == 0 ? 1.0 : 0.0) << "component " << d;
+      if (track) EXPECT_NEAR(e.particles().q[d][0], exact[d], 2.0 * lag) << "component " << d;
+      else EXPECT_EQ(e.particles().q[d][0], d == 0 ? 1.0 : 0.0) << "component " << d;
     }
     if (track) {
-      const double norm2 = e.p.q[0][0] * e.p.q[0][0] + e.p.q[1][0] * e.p.q[1][0] + e.p.q[2][0] * e.p.q[2][0] +
-                           e.p.q[3][0] * e.p.q[3][0];
+      const double norm2 = e.particles().q[0][0] * e.particles().q[0][0] + e.particles().q[1][0] * e.particles().q[1][0] + e.particles().q[2][0] * e.particles().q[2][0] +
+                           e.particles().q[3][0] * e.particles().q[3][0];
       EXPECT_NEAR(norm2, 1.0, 1e-12);
     }
-    finals.emplace_back(e.p.w[0][0], e.p.w[1][0], e.p.w[2][0]);
+    finals.emplace_back(e.particles().w[0][0], e.particles().w[1][0], e.particles().w[2][0]);
   }
   EXPECT_EQ(finals[0], finals[1]);
   EXPECT_EQ(finals[0], w);
@@ -283,7 +283,7 @@ static std::array<Engine, 2> stepped_with_and_without(bool Engine::*flag) {
   EXPECT_GT(e[0].sums.n_contacts, 100);
   EXPECT_EQ(e[0].unbalanced, e[1].unbalanced);
   EXPECT_EQ(e[0].sums.sigma, e[1].sums.sigma);
-  for (int d = 0; d < 3; ++d) EXPECT_TRUE(e[0].p.s[d] == e[1].p.s[d]) << "positions " << d;
+  for (int d = 0; d < 3; ++d) EXPECT_TRUE(e[0].particles().s[d] == e[1].particles().s[d]) << "positions " << d;
   return e;
 }
 
@@ -294,12 +294,12 @@ TEST(RuntimePhysics, ForcesKeptInTheLoadsAreTheParticleForcesOnceMaterialized) {
   auto [e1, e2] = stepped_with_and_without(&Engine::want_particle_forces);
   e2.materialize_forces();
   for (int d = 0; d < 3; ++d) {
-    EXPECT_TRUE(e1.p.f[d] == e2.p.f[d]) << "forces " << d;
-    EXPECT_TRUE(e1.p.t[d] == e2.p.t[d]) << "torques " << d;
+    EXPECT_TRUE(e1.particles().f[d] == e2.particles().f[d]) << "forces " << d;
+    EXPECT_TRUE(e1.particles().t[d] == e2.particles().t[d]) << "torques " << d;
   }
   double fmax = 0.0;
   for (int d = 0; d < 3; ++d)
-    for (double f : e1.p.f[d]) fmax = std::max(fmax, std::abs(f));
+    for (double f : e1.particles().f[d]) fmax = std::max(fmax, std::abs(f));
   EXPECT_GT(fmax, 0.0);
 }
 
@@ -308,7 +308,7 @@ TEST(RuntimePhysics, ContactForcesKeptOnlyWhenAskedForSumToTheParticleForces) {
   // (Pairs::out) and once not. The trajectories are bitwise the same; the kept contact forces add
   // up, pair by pair with Newton's third law, to every sphere's total force.
   auto [e1, e2] = stepped_with_and_without(&Engine::want_pair_forces);
-  const std::size_t n = e1.p.size();
+  const std::size_t n = e1.size();
   std::vector<Vec3> from_pairs(n, Vec3::Zero());
   double fmax = 0.0;
   for (std::size_t k = 0; k < e1.pairs.size(); ++k) {
@@ -321,5 +321,5 @@ TEST(RuntimePhysics, ContactForcesKeptOnlyWhenAskedForSumToTheParticleForces) {
   ASSERT_GT(fmax, 0.0);
   e1.materialize_forces();
   for (std::size_t i = 0; i < n; ++i)
-    for (int d = 0; d < 3; ++d) EXPECT_NEAR(from_pairs[i][d], e1.p.f[d][i], 1e-12 * fmax) << "sphere " << i;
+    for (int d = 0; d < 3; ++d) EXPECT_NEAR(from_pairs[i][d], e1.particles().f[d][i], 1e-12 * fmax) << "sphere " << i;
 }

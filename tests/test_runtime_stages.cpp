@@ -99,10 +99,10 @@ TEST(RuntimeStages, IsotropicCompactionReachesTargetStress) {
   int nc = 0;
   for (std::size_t k = 0; k < e.pairs.size(); ++k) {
     const int i = e.pairs.i[k], j = e.pairs.j[k];
-    const Vec3 ds(e.p.s[0][j] - e.p.s[0][i] + e.pairs.shift[0][k], e.p.s[1][j] - e.p.s[1][i] + e.pairs.shift[1][k],
-                  e.p.s[2][j] - e.p.s[2][i] + e.pairs.shift[2][k]);
+    const Vec3 ds(e.particles().s[0][j] - e.particles().s[0][i] + e.pairs.shift[0][k], e.particles().s[1][j] - e.particles().s[1][i] + e.pairs.shift[1][k],
+                  e.particles().s[2][j] - e.particles().s[2][i] + e.pairs.shift[2][k]);
     const Vec3 l = e.H * ds;
-    const double ri = e.p.r[i], rj = e.p.r[j];
+    const double ri = e.particles().r[i], rj = e.particles().r[j];
     const double delta = ri + rj - l.norm();
     if (delta <= 0.0) continue;
     ++nc;
@@ -134,11 +134,11 @@ TEST(RuntimeStages, OneTwoAndThreeThreadsGiveBitwiseIdenticalResults) {
     RunOptions o2;
     o2.threads = threads;
     auto b = run_in(d2, kMixed, {}, o2);
-    ASSERT_EQ(a->eng.p.size(), b->eng.p.size());
+    ASSERT_EQ(a->eng.size(), b->eng.size());
     for (int c = 0; c < 3; ++c) {
-      EXPECT_EQ(0, std::memcmp(a->eng.p.s[c].data(), b->eng.p.s[c].data(), a->eng.p.size() * sizeof(double)));
-      EXPECT_EQ(0, std::memcmp(a->eng.p.v[c].data(), b->eng.p.v[c].data(), a->eng.p.size() * sizeof(double)));
-      EXPECT_EQ(0, std::memcmp(a->eng.p.w[c].data(), b->eng.p.w[c].data(), a->eng.p.size() * sizeof(double)));
+      EXPECT_EQ(0, std::memcmp(a->eng.particles().s[c].data(), b->eng.particles().s[c].data(), a->eng.size() * sizeof(double)));
+      EXPECT_EQ(0, std::memcmp(a->eng.particles().v[c].data(), b->eng.particles().v[c].data(), a->eng.size() * sizeof(double)));
+      EXPECT_EQ(0, std::memcmp(a->eng.particles().w[c].data(), b->eng.particles().w[c].data(), a->eng.size() * sizeof(double)));
     }
     EXPECT_EQ(ca, slurp(d2 / "timeseries.csv")) << threads << " threads";
     EXPECT_EQ(slurp(d1 / "ck.bin"), slurp(d2 / "ck.bin")) << threads << " threads";

@@ -51,7 +51,7 @@ struct BridgeRef {
 
 // Direct solve of the bridge of pair k at its current gap (gap < 0: contact).
 BridgeProperties direct_bridge(const Engine& eng, std::size_t k, double u_c, double& R2, double& gap_m) {
-  const double ri = eng.p.r[eng.pairs.i[k]], rj = eng.p.r[eng.pairs.j[k]];
+  const double ri = eng.particles().r[eng.pairs.i[k]], rj = eng.particles().r[eng.pairs.j[k]];
   R2 = std::max(ri, rj);
   gap_m = branch_vector(eng, k).norm() - ri - rj;
   tablegen::BridgeFamily fam({R2 / std::min(ri, rj), 0.0, u_c * R2 / wet_test::kGamma});
@@ -163,7 +163,7 @@ TEST(WetPacking, SaturationMatchesHandSum) {
     double R2 = 0, gap = 0;
     vw += direct_bridge(eng, k, wet_test::kUc, R2, gap).volume * R2 * R2 * R2;
   }
-  for (double r : eng.p.r) vs += 4.0 / 3.0 * kPi * r * r * r;
+  for (double r : eng.particles().r) vs += 4.0 / 3.0 * kPi * r * r * r;
   const double sr = vw / (eng.volume() - vs);
   std::printf("S_r = %.9g, hand sum of direct volumes %.9g (relative %.3g)\n", m.S_r, sr, std::abs(m.S_r - sr) / sr);
   EXPECT_NEAR(m.S_r, sr, 1e-3 * sr);  // the lookup's V* bound
@@ -183,7 +183,7 @@ TEST(WetPacking, ChangingCapillaryPressureBreaksTheRightBridges) {
       EXPECT_FALSE(e.pairs.bridge[k]);
       continue;
     }
-    const double ri = e.p.r[e.pairs.i[k]], rj = e.p.r[e.pairs.j[k]], R2 = std::max(ri, rj);
+    const double ri = e.particles().r[e.pairs.i[k]], rj = e.particles().r[e.pairs.j[k]], R2 = std::max(ri, rj);
     const double gap = branch_vector(e, k).norm() - ri - rj;
     if (gap > 0) ++at_distance;
     tablegen::BridgeFamily fam({R2 / std::min(ri, rj), 0.0, uc2 * R2 / wet_test::kGamma});
@@ -219,7 +219,7 @@ TEST(WetPacking, ResumeEqualsUninterrupted) {
   auto c = Runner::from_checkpoint(fs::path(dir) / "ck.bin", {}, quiet());
   c->run();
   EXPECT_EQ(c->eng.step, a.eng.step);
-  for (int d = 0; d < 3; ++d) EXPECT_EQ(c->eng.p.s[d], a.eng.p.s[d]);
+  for (int d = 0; d < 3; ++d) EXPECT_EQ(c->eng.particles().s[d], a.eng.particles().s[d]);
   EXPECT_EQ(c->eng.pairs.bridge, a.eng.pairs.bridge);
   const WetMeasure ma = a.wet()->measure(a.eng), mc = c->wet()->measure(c->eng);
   EXPECT_GT(ma.n_bridges, 0);
@@ -390,7 +390,7 @@ max_steps = 600
     ASSERT_GT(r.wet()->measure(r.eng).n_bridges, 1000);
     std::ifstream in(fs::path(dir) / "timeseries.csv");
     csv[t - 1].assign(std::istreambuf_iterator<char>(in), {});
-    s0[t - 1] = r.eng.p.s[0];
+    s0[t - 1] = r.eng.particles().s[0];
   }
   omp_set_num_threads(2);
   EXPECT_GT(csv[0].size(), 1000u);

@@ -28,25 +28,25 @@ struct TwoSpheres {
     EngineParams ep;
     eng.set_params(ep);
     eng.H = L * Mat3::Identity();
-    eng.p.add(Vec3(0.5, 0.5, 0.5), r1, ep.density, 0);
-    eng.p.add(Vec3(0.5 + (r1 + r2) * 1.5 / L, 0.5, 0.5), r2, ep.density, 1);
+    eng.edit_particles().add(Vec3(0.5, 0.5, 0.5), r1, ep.density, 0);
+    eng.edit_particles().add(Vec3(0.5 + (r1 + r2) * 1.5 / L, 0.5, 0.5), r2, ep.density, 1);
     wet = std::make_unique<WetCoupling>(wet_test::table_path(), wet_test::kGamma, theta, std::min(r1, r2),
                                         std::max(r1, r2), u_c, "u_c");
     wet->attach(eng);
     eng.update_dt();
   }
-  std::size_t idx(std::int64_t id) const { return eng.p.id[0] == id ? 0 : 1; }
+  std::size_t idx(std::int64_t id) const { return eng.particles().id[0] == id ? 0 : 1; }
   // Puts sphere 1 at surface gap D (m) from sphere 0 along x (D < 0: overlap), forces recomputed.
   void at_gap(double D, bool rebuild = false) {
     const std::size_t a = idx(0), b = idx(1);
-    eng.p.s[0][b] = eng.p.s[0][a] + (R1 + R2 + D) / L;
-    for (int d = 1; d < 3; ++d) eng.p.s[d][b] = eng.p.s[d][a];
+    eng.edit_particles().s[0][b] = eng.particles().s[0][a] + (R1 + R2 + D) / L;
+    for (int d = 1; d < 3; ++d) eng.edit_particles().s[d][b] = eng.particles().s[d][a];
     eng.invalidate_kinematics();
     if (rebuild) eng.need_build = true;
     eng.compute_forces();
   }
   // x-force on sphere 1 (positive: pushed away from sphere 0).
-  double fx1() const { return eng.p.f[0][idx(1)]; }
+  double fx1() const { return eng.particles().f[0][idx(1)]; }
   bool bridged() const {
     for (std::size_t k = 0; k < eng.pairs.size(); ++k)
       if (eng.pairs.bridge[k]) return true;

@@ -35,11 +35,11 @@ int main(int argc, char** argv) {
     e.set_params(ep);
     e.H = Mat3::Identity() * cell;
     const Vec3 c(0.5 * cell, 0.5 * cell, 0.5 * cell);
-    e.p.add((c - Vec3(2.0 * r + gap0, 0.0, 0.0)) / cell, r, rho, 0);
-    e.p.add(c / cell, r, rho, 1);
+    e.edit_particles().add((c - Vec3(2.0 * r + gap0, 0.0, 0.0)) / cell, r, rho, 0);
+    e.edit_particles().add(c / cell, r, rho, 1);
     e.update_dt();
-    e.p.v[0][0] = vn;
-    e.p.v[1][0] = vt;
+    e.edit_particles().v[0][0] = vn;
+    e.edit_particles().v[1][0] = vt;
     bool was = false;
     long steps = 0;
     for (; steps < 100000000; ++steps) {
@@ -51,9 +51,9 @@ int main(int argc, char** argv) {
     std::vector<double> row;
     for (std::int64_t id : {0, 1}) {
       std::size_t k = 0;
-      while (e.p.id[k] != id) ++k;
-      for (int d = 0; d < 3; ++d) row.push_back(e.p.v[d][k]);
-      for (int d = 0; d < 3; ++d) row.push_back(e.p.w[d][k]);
+      while (e.particles().id[k] != id) ++k;
+      for (int d = 0; d < 3; ++d) row.push_back(e.particles().v[d][k]);
+      for (int d = 0; d < 3; ++d) row.push_back(e.particles().w[d][k]);
     }
     std::printf("%.9g", vt);
     for (double x : row) std::printf(",%.12g", x);

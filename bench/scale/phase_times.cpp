@@ -58,18 +58,18 @@ int main(int argc, char** argv) {
     is >> x[0] >> x[1] >> x[2] >> x[3];
     xs.push_back(x);
   }
-  e.p.resize(xs.size());
+  e.edit_particles().resize(xs.size());
   const Mat3 Hi = e.H.inverse();
   for (const auto& x : xs) {
     const std::size_t k = static_cast<std::size_t>(id);
     const Vec3 s = Hi * Vec3(x[0], x[1], x[2]);
-    for (int d = 0; d < 3; ++d) e.p.s[d][k] = s[d];
-    e.p.q[0][k] = 1.0;
-    e.p.r[k] = x[3];
-    e.p.m[k] = 4.0 / 3.0 * 3.14159265358979323846 * x[3] * x[3] * x[3] * ep.density;
-    e.p.inv_m[k] = 1.0 / e.p.m[k];
-    e.p.inv_I[k] = 1.0 / (0.4 * e.p.m[k] * x[3] * x[3]);
-    e.p.id[k] = id++;
+    for (int d = 0; d < 3; ++d) e.edit_particles().s[d][k] = s[d];
+    e.edit_particles().q[0][k] = 1.0;
+    e.edit_particles().r[k] = x[3];
+    e.edit_particles().m[k] = 4.0 / 3.0 * 3.14159265358979323846 * x[3] * x[3] * x[3] * ep.density;
+    e.edit_particles().inv_m[k] = 1.0 / e.particles().m[k];
+    e.edit_particles().inv_I[k] = 1.0 / (0.4 * e.particles().m[k] * x[3] * x[3]);
+    e.edit_particles().id[k] = id++;
   }
   e.update_dt();
   const double rate = 20.0;
@@ -102,8 +102,8 @@ int main(int argc, char** argv) {
   for (std::uint8_t t : e.pairs.touching) c += t;
   std::printf("spheres %zu contacts %lld pairs %zu threads %d builds %lld ns/contact-step: build %.2f force %.2f "
               "integrate %.2f total %.2f peak_rss_per_sphere %.0f B\n",
-              e.p.size(), static_cast<long long>(c), e.pairs.size(), omp_get_max_threads(),
+              e.size(), static_cast<long long>(c), e.pairs.size(), omp_get_max_threads(),
               static_cast<long long>(builds), 1e9 * t_build / cs, 1e9 * t_force / cs, 1e9 * t_integ / cs,
-              1e9 * (t_build + t_force + t_integ) / cs, 1024.0 * static_cast<double>(peak_rss_kb()) / static_cast<double>(e.p.size()));
+              1e9 * (t_build + t_force + t_integ) / cs, 1024.0 * static_cast<double>(peak_rss_kb()) / static_cast<double>(e.size()));
   return 0;
 }

@@ -140,8 +140,10 @@ __attribute__((target("avx2"))) double range_avx2(std::size_t a0, std::size_t a1
       F = _mm256_set_pd(0.0, A.f[2][i], A.f[1][i], A.f[0][i]);
       T = _mm256_set_pd(0.0, A.t[2][i], A.t[1][i], A.t[0][i]);
     } else {
-      F = _mm256_maskload_pd(&loads[i].fx, xyz);
-      T = _mm256_maskload_pd(&loads[i].tx, xyz);
+      // plain loads (a masked load that misses the cache stalls here): the fourth lanes, the
+      // torque's x and the padding, are blended out of the result
+      F = _mm256_load_pd(&loads[i].fx);
+      T = _mm256_loadu_pd(&loads[i].tx);
       if (at == ForcesAt::kLoadsWithoutBoundary)
         for (std::int32_t e = pairs.boff[i]; e < pairs.boff[i + 1]; ++e) {
           const Pairs::BoundaryOut& o = pairs.bout[static_cast<std::size_t>(e)];

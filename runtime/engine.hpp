@@ -118,8 +118,9 @@ class Engine {
   // does this too).
   void invalidate_kinematics() { write_back(); kin_.valid = false; }
 
-  // The SIMD variant of the contact-law block and the integrator this CPU runs ("AVX2", "SSE4.2"
-  // or the baseline; MUNSAT_SIMD=sse2|sse4.2|avx2 caps it; bitwise the same results in each).
+  // The SIMD variant of the contact-law block this CPU runs ("AVX2", "SSE4.2" or the baseline; the
+  // integrator runs its AVX2 loop with "AVX2", else its scalar one; MUNSAT_SIMD=sse2|sse4.2|avx2
+  // caps it; bitwise the same results in each).
   // Throws std::runtime_error on a bad MUNSAT_SIMD.
   static const char* simd_variant();
 

@@ -254,7 +254,8 @@ struct BlockFlush {
   }
 
   // a bridge at a gap: its central force on the spheres (and the sums)
-  void scatter_gap_bridge(const Block& blk, int m, bool boundary, force_pass_detail::ChunkSums& s) const {
+  [[gnu::always_inline]] void scatter_gap_bridge(const Block& blk, int m, bool boundary,
+                                                 force_pass_detail::ChunkSums& s) const {
     const std::size_t k = static_cast<std::size_t>(blk.k[m]);
     const double fx = blk.gx[m], fy = blk.gy[m], fz = blk.gz[m];
     SphereLoad& A = loads[blk.i[m]];
@@ -281,18 +282,23 @@ struct BlockFlush {
   }
 
   void scatter(const Block& blk, force_pass_detail::ChunkWork& w) const {
+    // the sums accumulate in a local copy: the stores into the pair and sphere arrays cannot alias
+    // it, so its accumulators stay in registers through the block (the same additions in the same
+    // order as into w.sums)
+    force_pass_detail::ChunkSums sums = w.sums;
     for (int m = 0; m < w.cnt; ++m) {
       const std::size_t k = static_cast<std::size_t>(blk.k[m]);
       const bool boundary = static_cast<std::size_t>(blk.j[m]) >= w.jend;
       if constexpr (kWet) {
         if (blk.kind[m] == 2) continue;  // ruptured in this pass
         if (blk.kind[m]) {
-          scatter_gap_bridge(blk, m, boundary, w.sums);
+          scatter_gap_bridge(blk, m, boundary, sums);
           continue;
         }
       }
-      scatter_contact(blk, m, k, boundary, w.sums);
+      scatter_contact(blk, m, k, boundary, sums);
     }
+    w.sums = sums;
   }
 
   static double shear_force(const double* history, const double* force, int m) {
@@ -300,7 +306,8 @@ struct BlockFlush {
     else return force[m];
   }
 
-  void scatter_contact(const Block& blk, int m, std::size_t k, bool boundary, force_pass_detail::ChunkSums& s) const {
+  [[gnu::always_inline]] void scatter_contact(const Block& blk, int m, std::size_t k, bool boundary,
+                                              force_pass_detail::ChunkSums& s) const {
     const double fx = blk.fx[m], fy = blk.fy[m], fz = blk.fz[m];
     const double cx = blk.cx[m], cy = blk.cy[m], cz = blk.cz[m], h = blk.h[m], fnm = blk.fn[m];
     const double nx = blk.npx[m], ny = blk.npy[m], nz = blk.npz[m];

@@ -33,7 +33,8 @@ struct Sums {
 };
 
 // The packed copy of the kinematics the pair kernel reads (one random access per partner instead
-// of ten), written by the integrator at every step, or by the force pass when not valid.
+// of ten), advanced by the integrator at every step (positions and velocities live only here
+// between list builds), made from Particles by the force pass or the integrator when not valid.
 struct alignas(32) PackedPosition { double sx, sy, sz, r; };
 struct alignas(64) PackedVelocity { double vx, vy, vz, pad0, wx, wy, wz, pad1; };
 struct KinematicsSnapshot {

@@ -10,8 +10,21 @@ void ForcePass::run(const ContactLaws& laws, const TableCapillary* capillary, bo
   const bool diag = H(0, 1) == 0.0 && H(0, 2) == 0.0 && H(1, 0) == 0.0 && H(1, 2) == 0.0 && H(2, 0) == 0.0 &&
                     H(2, 1) == 0.0 && L(0, 1) == 0.0 && L(0, 2) == 0.0 && L(1, 0) == 0.0 && L(1, 2) == 0.0 &&
                     L(2, 0) == 0.0 && L(2, 1) == 0.0;
+  if (!kin.valid) pack_kinematics(p, kin);  // after a list build, a restore or a change of the spheres
   if (capillary) run_wet(laws, *capillary, want_sums, diag, p, pairs, cell, kin, sums, unbalanced);
   else run_dry(laws, want_sums, diag, p, pairs, cell, kin, sums, unbalanced);
+}
+
+void pack_kinematics(const Particles& p, KinematicsSnapshot& kin) {
+  const std::size_t n = p.size();
+  kin.pos.resize(n);
+  kin.vel.resize(n);
+#pragma omp parallel for schedule(static) if (n > 1000)
+  for (std::size_t k = 0; k < n; ++k) {
+    kin.pos[k] = {p.s[0][k], p.s[1][k], p.s[2][k], p.r[k]};
+    kin.vel[k] = {p.v[0][k], p.v[1][k], p.v[2][k], 0.0, p.w[0][k], p.w[1][k], p.w[2][k], 0.0};
+  }
+  kin.valid = true;
 }
 
 void ForcePass::materialize(Particles& p, const Pairs& pairs) {

@@ -46,6 +46,10 @@ struct KinematicsSnapshot {
   bool ahead = false;
 };
 
+// The packed copies made from the spheres' arrays (valid afterwards): by the force pass when they
+// are not valid, and by the integrator when the spheres were changed since the pass.
+void pack_kinematics(const Particles& p, KinematicsSnapshot& kin);
+
 // A sphere's force and torque total, one cache line.
 struct alignas(64) SphereLoad { double fx, fy, fz, tx, ty, tz, pad0, pad1; };
 

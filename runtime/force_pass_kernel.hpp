@@ -495,8 +495,6 @@ void ForcePass::kernel(const Model& model, Particles& p, Pairs& pairs, const Cel
   const std::size_t n = p.size();
   const Mat3& H = cell.H;
   const Mat3& L = cell.L;
-  kin.pos.resize(n);
-  kin.vel.resize(n);
   loads.resize(n);
   if (pairs.ioff.size() != n + 1 || pairs.partner.size() != pairs.size()) index_pairs(n, pairs);
   std::array<ChunkSums, kPartChunks> chunk_sums{};
@@ -504,7 +502,6 @@ void ForcePass::kernel(const Model& model, Particles& p, Pairs& pairs, const Cel
   std::array<std::exception_ptr, kPartChunks> errors{};
   const force_pass_detail::BlockConsts bc{cell.dt, L(0, 0), L(0, 1), L(0, 2), L(1, 0), L(1, 1),
                                           L(1, 2), L(2, 0), L(2, 1), L(2, 2)};
-  const bool pack = !kin.valid;
   PackedPosition* __restrict KP = kin.pos.data();
   PackedVelocity* __restrict KV = kin.vel.data();
   SphereLoad* __restrict LD = loads.data();
@@ -516,13 +513,6 @@ void ForcePass::kernel(const Model& model, Particles& p, Pairs& pairs, const Cel
 #pragma omp parallel if (n > 1000)
   {
     const ChunkRange mine = split_chunks<kPartChunks>(weights, omp_get_num_threads(), omp_get_thread_num());
-    if (pack) {  // the packed kinematics (integrate() advances it; made again after a build, a restore or a change)
-#pragma omp for schedule(static)
-      for (std::size_t k = 0; k < n; ++k) {
-        KP[k] = {p.s[0][k], p.s[1][k], p.s[2][k], p.r[k]};
-        KV[k] = {p.v[0][k], p.v[1][k], p.v[2][k], 0.0, p.w[0][k], p.w[1][k], p.w[2][k], 0.0};
-      }
-    }
     // pair forces, chunk by chunk: own pairs summed directly, boundary pairs stored
     force_pass_detail::Block blk;  // per thread
     for (int qc = 0; qc < mine.count; ++qc) {
@@ -549,7 +539,6 @@ void ForcePass::kernel(const Model& model, Particles& p, Pairs& pairs, const Cel
       }
     }
   }
-  kin.valid = true;
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
   forces_at = !Stress ? ForcesAt::kLoadsWithoutBoundary : write_particles ? ForcesAt::kParticlesAndLoads : ForcesAt::kLoads;

@@ -27,22 +27,23 @@ std::string cause(const Engine& e) {
 // The first particle whose state is not finite, or the one that moved most; its description.
 std::string culprit(const Engine& e) {
   const std::size_t n = e.size();
+  const Particles& p = e.particles();
   auto finite3 = [&](const std::array<std::vector<double>, 3>& a, std::size_t k) {
     return std::isfinite(a[0][k]) && std::isfinite(a[1][k]) && std::isfinite(a[2][k]);
   };
   for (std::size_t k = 0; k < n; ++k) {
-    const char* what = !finite3(e.particles().f, k) ? "force" : !finite3(e.particles().v, k) ? "velocity" : !finite3(e.particles().s, k) ? "position" : nullptr;
-    if (what) return fmt::format("particle {} (id {}) has a non-finite {}", k, e.particles().id[k], what);
+    const char* what = !finite3(p.f, k) ? "force" : !finite3(p.v, k) ? "velocity" : !finite3(p.s, k) ? "position" : nullptr;
+    if (what) return fmt::format("particle {} (id {}) has a non-finite {}", k, p.id[k], what);
   }
   std::size_t worst = 0;
   double d2max = -1.0;
   for (std::size_t k = 0; k < n; ++k) {
-    const Vec3 ds(e.particles().s[0][k] - e.particles().sref[0][k], e.particles().s[1][k] - e.particles().sref[1][k], e.particles().s[2][k] - e.particles().sref[2][k]);
+    const Vec3 ds(p.s[0][k] - p.sref[0][k], p.s[1][k] - p.sref[1][k], p.s[2][k] - p.sref[2][k]);
     const double d2 = (e.H * ds).squaredNorm();
     if (d2 > d2max) { d2max = d2; worst = k; }
   }
   return fmt::format("particle {} (id {}, radius {:.4g} m) moved {:.4g} m since the last neighbour-list build", worst,
-                     n ? e.particles().id[worst] : 0, n ? e.particles().r[worst] : 0.0, std::sqrt(std::max(d2max, 0.0)));
+                     n ? p.id[worst] : 0, n ? p.r[worst] : 0.0, std::sqrt(std::max(d2max, 0.0)));
 }
 
 [[noreturn]] void fail(const Engine& e, const std::string& what) {

@@ -71,14 +71,8 @@ double range_scalar(std::size_t a0, std::size_t a1, ForcesAt at, const Pairs& pa
     if (at == ForcesAt::kParticles) {
       for (int d = 0; d < 3; ++d) { F[d] = A.f[d][i]; T[d] = A.t[d][i]; }
     } else {
-      const SphereLoad& L = loads[i];
+      const SphereLoad L = at == ForcesAt::kLoadsWithoutBoundary ? with_boundary_pairs(loads[i], i, pairs) : loads[i];
       F[0] = L.fx; F[1] = L.fy; F[2] = L.fz; T[0] = L.tx; T[1] = L.ty; T[2] = L.tz;
-      if (at == ForcesAt::kLoadsWithoutBoundary)
-        for (std::int32_t e = pairs.boff[i]; e < pairs.boff[i + 1]; ++e) {
-          const Pairs::BoundaryOut& o = pairs.bout[static_cast<std::size_t>(e)];
-          F[0] += o.fx; F[1] += o.fy; F[2] += o.fz;
-          T[0] -= o.tx; T[1] -= o.ty; T[2] -= o.tz;
-        }
     }
     PackedVelocity& V = KV[i];
     PackedPosition& P = KP[i];
@@ -184,19 +178,6 @@ double range_avx2(std::size_t a0, std::size_t a1, ForcesAt at, const Pairs& pair
   return range_scalar<Orient>(a0, a1, at, pairs, loads, KP, KV, A, c, maxd2);
 }
 #endif
-// The packed copies from the spheres' arrays (as the force pass makes them).
-void pack_kinematics(const Particles& p, KinematicsSnapshot& kin) {
-  const std::size_t n = p.size();
-  kin.pos.resize(n);
-  kin.vel.resize(n);
-#pragma omp parallel for schedule(static) if (n > 1000)
-  for (std::size_t k = 0; k < n; ++k) {
-    kin.pos[k] = {p.s[0][k], p.s[1][k], p.s[2][k], p.r[k]};
-    kin.vel[k] = {p.v[0][k], p.v[1][k], p.v[2][k], 0.0, p.w[0][k], p.w[1][k], p.w[2][k], 0.0};
-  }
-  kin.valid = true;
-}
-
 using RangeFn = double (*)(std::size_t, std::size_t, ForcesAt, const Pairs&, const SphereLoad*, PackedPosition*,
                            PackedVelocity*, const StepArrays&, const IntegConsts&, double);
 

@@ -104,10 +104,11 @@ void Runner::init_particles() {
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b) eng.H(a, b) = sc.cell_matrix[3 * a + b];
   const Mat3 Hi = eng.H.inverse();
+  Particles& p = eng.edit_particles();
   for (std::size_t k = 0; k < sc.positions.size(); ++k) {
     const auto& P = sc.positions[k];
     const Vec3 s = Hi * Vec3(P[0], P[1], P[2]);
-    eng.edit_particles().add(s, P[3], sc.density, static_cast<std::int64_t>(k));
+    p.add(s, P[3], sc.density, static_cast<std::int64_t>(k));
   }
   eng.need_build = true;
   eng.invalidate_kinematics();

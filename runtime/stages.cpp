@@ -80,11 +80,12 @@ void Runner::generate(const StageSpec& s) {
                                    "(random insertion works up to a solid fraction of about 0.3; method quench "
                                    "reaches {})", n, kQuenchMinPorosity));
   }
-  eng.edit_particles() = Particles{};
+  Particles& p = eng.edit_particles();
+  p = Particles{};
   eng.pairs = Pairs{};
   eng.H = Lc * Mat3::Identity();
   eng.L.setZero();
-  for (std::size_t k = 0; k < n; ++k) eng.edit_particles().add(xs[k] / Lc, r[k], sc.density, static_cast<std::int64_t>(k));
+  for (std::size_t k = 0; k < n; ++k) p.add(xs[k] / Lc, r[k], sc.density, static_cast<std::int64_t>(k));
   eng.need_build = true;
   eng.invalidate_kinematics();
   eng.update_dt();

@@ -24,6 +24,7 @@ std::string vec3(double x, double y, double z) { return fmt::format("{:.9g} {:.9
 
 void bridge_forces(const Engine& eng, std::vector<Vec3>& per_particle, std::vector<BridgeForce>& bridges) {
   const Pairs& P = eng.pairs;
+  const std::vector<double>& r = eng.particles().r;
   per_particle.assign(eng.size(), Vec3::Zero());
   bridges.clear();
   if (!eng.wet || P.capillary.size() != P.size()) return;
@@ -31,7 +32,7 @@ void bridge_forces(const Engine& eng, std::vector<Vec3>& per_particle, std::vect
     if (!P.bridge[k]) continue;
     const int i = P.i[k], j = P.j[k];
     const Vec3 l = branch_vector(eng, k);
-    const double d = l.norm(), gap = d - eng.particles().r[i] - eng.particles().r[j];
+    const double d = l.norm(), gap = d - r[i] - r[j];
     const bool contact = P.touching[k] != 0;
     if (!contact && P.capillary.bridge[k].ruptured(gap)) continue;
     const double F = contact ? P.capillary.force_at_contact[k] : P.capillary.bridge[k].force_newton(gap);
@@ -49,10 +50,7 @@ void write_lines(std::ostream& o, const Engine& eng, const std::vector<Vec3>& x,
   o << kHeader << "<UnstructuredGrid><Piece NumberOfPoints=\"" << 2 * ks.size() << "\" NumberOfCells=\"" << ks.size()
     << "\">\n<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
   for (std::size_t k : ks) {
-    const int i = eng.pairs.i[k], j = eng.pairs.j[k];
-    const Vec3 ds(eng.particles().s[0][j] - eng.particles().s[0][i] + eng.pairs.shift[0][k], eng.particles().s[1][j] - eng.particles().s[1][i] + eng.pairs.shift[1][k],
-                  eng.particles().s[2][j] - eng.particles().s[2][i] + eng.pairs.shift[2][k]);
-    const Vec3 a = x[i], b = x[i] + eng.H * ds;
+    const Vec3 a = x[eng.pairs.i[k]], b = a + branch_vector(eng, k);
     o << fmt::format("{:.9g} {:.9g} {:.9g}\n{:.9g} {:.9g} {:.9g}\n", a[0], a[1], a[2], b[0], b[1], b[2]);
   }
   o << "</DataArray></Points>\n<Cells><DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
@@ -67,6 +65,7 @@ void write_lines(std::ostream& o, const Engine& eng, const std::vector<Vec3>& x,
 void write_particles(const std::string& path, const Engine& eng, const std::vector<Vec3>& x, bool wet,
                      const std::vector<Vec3>& fcap) {
   const std::size_t n = eng.size();
+  const Particles& p = eng.particles();
   std::ostringstream o;
   o << kHeader << "<UnstructuredGrid><Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n<Points>"
     << "<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
@@ -79,16 +78,16 @@ void write_particles(const std::string& path, const Engine& eng, const std::vect
   for (std::size_t k = 0; k < n; ++k) o << "1\n";
   o << "</DataArray></Cells>\n<PointData Scalars=\"radius\" Vectors=\"velocity\">\n"
     << "<DataArray type=\"Float64\" Name=\"radius\" format=\"ascii\">\n";
-  for (std::size_t k = 0; k < n; ++k) o << fmt::format("{:.9g}\n", eng.particles().r[k]);
+  for (std::size_t k = 0; k < n; ++k) o << fmt::format("{:.9g}\n", p.r[k]);
   o << "</DataArray><DataArray type=\"Int64\" Name=\"id\" format=\"ascii\">\n";
-  for (std::size_t k = 0; k < n; ++k) o << eng.particles().id[k] << "\n";
+  for (std::size_t k = 0; k < n; ++k) o << p.id[k] << "\n";
   o << "</DataArray><DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">\n";
   for (std::size_t k = 0; k < n; ++k) {
-    const Vec3 v = Vec3(eng.particles().v[0][k], eng.particles().v[1][k], eng.particles().v[2][k]) + eng.L * x[k];
+    const Vec3 v = Vec3(p.v[0][k], p.v[1][k], p.v[2][k]) + eng.L * x[k];
     o << vec3(v[0], v[1], v[2]);
   }
   o << "</DataArray><DataArray type=\"Float64\" Name=\"force\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-  for (std::size_t k = 0; k < n; ++k) o << vec3(eng.particles().f[0][k], eng.particles().f[1][k], eng.particles().f[2][k]);
+  for (std::size_t k = 0; k < n; ++k) o << vec3(p.f[0][k], p.f[1][k], p.f[2][k]);
   if (wet) {
     o << "</DataArray><DataArray type=\"Float64\" Name=\"capillary_force\" NumberOfComponents=\"3\" format=\"ascii\">\n";
     for (const Vec3& f : fcap) o << vec3(f[0], f[1], f[2]);
@@ -96,7 +95,7 @@ void write_particles(const std::string& path, const Engine& eng, const std::vect
   if (eng.par.orientations) {  // unit quaternion (w, x, y, z)
     o << "</DataArray><DataArray type=\"Float64\" Name=\"orientation\" NumberOfComponents=\"4\" format=\"ascii\">\n";
     for (std::size_t k = 0; k < n; ++k)
-      o << fmt::format("{:.9g} {:.9g} {:.9g} {:.9g}\n", eng.particles().q[0][k], eng.particles().q[1][k], eng.particles().q[2][k], eng.particles().q[3][k]);
+      o << fmt::format("{:.9g} {:.9g} {:.9g} {:.9g}\n", p.q[0][k], p.q[1][k], p.q[2][k], p.q[3][k]);
   }
   o << "</DataArray></PointData>\n</Piece></UnstructuredGrid></VTKFile>\n";
   write_file_atomically(path, o.str());
@@ -147,9 +146,10 @@ void write_vtk_frame(const Engine& eng, bool wet, const std::string& dir, std::i
   std::filesystem::create_directories(dir.empty() ? "." : dir, ec);
   if (ec) throw IoError(dir, "cannot create the directory: " + ec.message());
   const std::size_t n = eng.size();
+  const Particles& p = eng.particles();
   std::vector<Vec3> x(n);
   for (std::size_t k = 0; k < n; ++k) {
-    Vec3 s(eng.particles().s[0][k], eng.particles().s[1][k], eng.particles().s[2][k]);
+    Vec3 s(p.s[0][k], p.s[1][k], p.s[2][k]);
     for (int d = 0; d < 3; ++d) s[d] -= std::floor(s[d]);
     x[k] = eng.H * s;
   }

@@ -42,9 +42,9 @@ std::atomic<int>& WetCoupling::lookups_loaded() {
 
 Vec3 branch_vector(const Engine& eng, std::size_t k) {
   const auto& P = eng.pairs;
+  const auto& s = eng.particles().s;
   const int i = P.i[k], j = P.j[k];
-  const Vec3 ds(eng.particles().s[0][j] - eng.particles().s[0][i] + P.shift[0][k], eng.particles().s[1][j] - eng.particles().s[1][i] + P.shift[1][k],
-                eng.particles().s[2][j] - eng.particles().s[2][i] + P.shift[2][k]);
+  const Vec3 ds(s[0][j] - s[0][i] + P.shift[0][k], s[1][j] - s[1][i] + P.shift[1][k], s[2][j] - s[2][i] + P.shift[2][k]);
   return eng.H * ds;
 }
 
@@ -101,10 +101,11 @@ void WetCoupling::set_capillary_pressure(Engine& eng, double u_c, const std::str
   }
   eng.attach_capillary(lookup_.get());
   auto& P = eng.pairs;
+  const std::vector<double>& r = eng.particles().r;
   for (std::size_t k = 0; k < P.size(); ++k) {
     if (!P.bridge[k]) continue;
-    const double gap = branch_vector(eng, k).norm() - eng.particles().r[P.i[k]] - eng.particles().r[P.j[k]];
-    P.set_bridge(k, lookup_->pair(eng.particles().r[P.i[k]], eng.particles().r[P.j[k]]));
+    const double gap = branch_vector(eng, k).norm() - r[P.i[k]] - r[P.j[k]];
+    P.set_bridge(k, lookup_->pair(r[P.i[k]], r[P.j[k]]));
     if (P.capillary.bridge[k].ruptured(gap)) P.clear_bridge(k);  // drying: beyond the new rupture distance
   }
   update_range(eng);
@@ -125,10 +126,11 @@ std::int64_t WetCoupling::form_distant(Engine& eng) {
   eng.build_list(/*full_range=*/true);  // every pair within the capillary range, bridge or not
   auto& P = eng.pairs;
   P.size_wet();
+  const std::vector<double>& r = eng.particles().r;
   std::int64_t formed = 0;
   for (std::size_t k = 0; k < P.size(); ++k) {
     if (P.bridge[k]) continue;
-    const double ri = eng.particles().r[P.i[k]], rj = eng.particles().r[P.j[k]];
+    const double ri = r[P.i[k]], rj = r[P.j[k]];
     const double gap = branch_vector(eng, k).norm() - ri - rj;
     PairBridge b = lookup_->pair(ri, rj);
     if (b.ruptured(gap)) continue;
@@ -141,8 +143,9 @@ std::int64_t WetCoupling::form_distant(Engine& eng) {
 void WetCoupling::restore_bridges(Engine& eng) {
   auto& P = eng.pairs;
   P.size_wet();
+  const std::vector<double>& r = eng.particles().r;
   for (std::size_t k = 0; k < P.size(); ++k)
-    if (P.bridge[k]) P.set_bridge(k, lookup_->pair(eng.particles().r[P.i[k]], eng.particles().r[P.j[k]]));
+    if (P.bridge[k]) P.set_bridge(k, lookup_->pair(r[P.i[k]], r[P.j[k]]));
 }
 
 WetMeasure WetCoupling::measure(const Engine& eng) const {
@@ -153,6 +156,8 @@ WetMeasure WetCoupling::measure(const Engine& eng) const {
   m.u_c = u_c;
   const auto& P = eng.pairs;
   const std::size_t np = P.size();
+  // the spheres' arrays written back here, once, before the threads read them (branch_vector)
+  const std::vector<double>& r = eng.particles().r;
   struct Acc {
     Mat3 eq5 = Mat3::Zero(), eq5b = Mat3::Zero(), vw = Mat3::Zero(), ssw = Mat3::Zero(), saw = Mat3::Zero(),
          gam = Mat3::Zero(), sswc = Mat3::Zero(), gamc = Mat3::Zero();
@@ -169,7 +174,7 @@ WetMeasure WetCoupling::measure(const Engine& eng) const {
       const PairBridge& b = P.capillary.bridge[k];
       const Vec3 l = branch_vector(eng, k);
       const double d = l.norm();
-      const double ri = eng.particles().r[P.i[k]], rj = eng.particles().r[P.j[k]];
+      const double ri = r[P.i[k]], rj = r[P.j[k]];
       const double gap = d - ri - rj;
       if (b.ruptured(gap)) continue;  // breaks at the next force pass
       const Vec3 n = l / d;
@@ -201,7 +206,7 @@ WetMeasure WetCoupling::measure(const Engine& eng) const {
   }
   const double V = eng.volume(), iv = 1.0 / V;
   double vs = 0.0;
-  for (double r : eng.particles().r) vs += 4.0 / 3.0 * kPi * r * r * r;
+  for (double rk : r) vs += 4.0 / 3.0 * kPi * rk * rk * rk;
   m.n_bridges = t.n;
   m.water_volume = t.vol;
   m.void_volume = V - vs;

@@ -101,19 +101,20 @@ py::array_t<T> array(std::size_t n, std::size_t width = 1) {
 py::dict final_state(const Runner& r) {
   const runtime::Engine& eng = r.eng;
   const std::size_t n = eng.size();
+  const runtime::Particles& p = eng.particles();
   auto id = array<std::int64_t>(n);
   auto pos = array<double>(n, 3), vel = array<double>(n, 3);
   auto rad = array<double>(n);
   std::vector<std::size_t> order(n);
-  for (std::size_t k = 0; k < n; ++k) order[static_cast<std::size_t>(eng.particles().id[k])] = k;
+  for (std::size_t k = 0; k < n; ++k) order[static_cast<std::size_t>(p.id[k])] = k;
   for (std::size_t o = 0; o < n; ++o) {
     const std::size_t k = order[o];
-    runtime::Vec3 s(eng.particles().s[0][k], eng.particles().s[1][k], eng.particles().s[2][k]);
+    runtime::Vec3 s(p.s[0][k], p.s[1][k], p.s[2][k]);
     for (int d = 0; d < 3; ++d) s[d] -= std::floor(s[d]);
     const runtime::Vec3 x = eng.H * s;
-    const runtime::Vec3 v = runtime::Vec3(eng.particles().v[0][k], eng.particles().v[1][k], eng.particles().v[2][k]) + eng.L * x;  // affine part included
-    id.mutable_data()[o] = eng.particles().id[k];
-    rad.mutable_data()[o] = eng.particles().r[k];
+    const runtime::Vec3 v = runtime::Vec3(p.v[0][k], p.v[1][k], p.v[2][k]) + eng.L * x;  // affine part included
+    id.mutable_data()[o] = p.id[k];
+    rad.mutable_data()[o] = p.r[k];
     for (int d = 0; d < 3; ++d) {
       pos.mutable_data()[3 * o + d] = x[d];
       vel.mutable_data()[3 * o + d] = v[d];
@@ -135,13 +136,13 @@ py::dict final_state(const Runner& r) {
   for (std::size_t c = 0; c < touching.size(); ++c) {
     const std::size_t k = touching[c];
     const int i = P.i[k], j = P.j[k];
-    ci.mutable_data()[c] = eng.particles().id[i];
-    cj.mutable_data()[c] = eng.particles().id[j];
+    ci.mutable_data()[c] = p.id[i];
+    cj.mutable_data()[c] = p.id[j];
     cf.mutable_data()[3 * c] = P.out[k].fx;
     cf.mutable_data()[3 * c + 1] = P.out[k].fy;
     cf.mutable_data()[3 * c + 2] = P.out[k].fz;
     cn.mutable_data()[c] = P.out[k].fn;
-    cg.mutable_data()[c] = runtime::branch_vector(eng, k).norm() - eng.particles().r[i] - eng.particles().r[j];
+    cg.mutable_data()[c] = runtime::branch_vector(eng, k).norm() - p.r[i] - p.r[j];
   }
   py::dict contacts;
   contacts["i"] = ci;
@@ -158,8 +159,8 @@ py::dict final_state(const Runner& r) {
   auto bc = array<bool>(bridges.size());
   for (std::size_t b = 0; b < bridges.size(); ++b) {
     const std::size_t k = bridges[b].k;
-    bi.mutable_data()[b] = eng.particles().id[P.i[k]];
-    bj.mutable_data()[b] = eng.particles().id[P.j[k]];
+    bi.mutable_data()[b] = p.id[P.i[k]];
+    bj.mutable_data()[b] = p.id[P.j[k]];
     bf.mutable_data()[b] = bridges[b].force;
     bg.mutable_data()[b] = bridges[b].gap;
     bc.mutable_data()[b] = bridges[b].contact;

@@ -28,15 +28,14 @@ void pack_kinematics(const Particles& p, KinematicsSnapshot& kin) {
 }
 
 void ForcePass::materialize(Particles& p, const Pairs& pairs) {
-  if (forces_at != ForcesAt::kLoadsWithoutBoundary && forces_at != ForcesAt::kLoads) return;
-  const bool complete = forces_at == ForcesAt::kLoads;
+  if (forces_at != ForcesAt::kLoadsWithoutBoundary) return;
   const std::size_t n = p.size();
   for (std::size_t i = 0; i < n; ++i) {
-    const SphereLoad A = complete ? loads[i] : with_boundary_pairs(loads[i], i, pairs);
+    const SphereLoad A = with_boundary_pairs(loads[i], i, pairs);
     p.f[0][i] = A.fx; p.f[1][i] = A.fy; p.f[2][i] = A.fz;
     p.t[0][i] = A.tx; p.t[1][i] = A.ty; p.t[2][i] = A.tz;
   }
-  forces_at = complete ? ForcesAt::kParticlesAndLoads : ForcesAt::kParticles;
+  forces_at = ForcesAt::kParticles;
 }
 
 }  // namespace munsat::runtime

@@ -66,9 +66,8 @@ inline SphereLoad with_boundary_pairs(SphereLoad A, std::size_t i, const Pairs& 
 // Where the last force pass left the per-sphere totals.
 enum class ForcesAt {
   kParticles,            // in Particles::f / t
-  kParticlesAndLoads,    // there and in ForcePass::loads (a pass with sums)
-  kLoads,                // only in loads, complete (a pass with sums and particle_forces off)
-  kLoadsWithoutBoundary  // only in loads, without the boundary pairs (a pass without sums: the
+  kParticlesAndLoads,    // there and in ForcePass::loads (a pass with sums and particle_forces on)
+  kLoadsWithoutBoundary  // only in loads, without the boundary pairs (every other pass: the
                          // integrator adds them while it reads the forces)
 };
 
@@ -83,8 +82,8 @@ class ForcePass {
  public:
   std::vector<SphereLoad> loads;
   ForcesAt forces_at = ForcesAt::kParticles;
-  // A pass with sums also writes Particles::f / t; without, they are written when needed
-  // (materialize). Either way the integrator reads the same totals.
+  // A pass with sums also writes Particles::f / t (and the complete loads); without, they are
+  // written when needed (materialize). Either way the integrator reads the same totals.
   bool particle_forces = true;
   // A pass with sums also writes each contact's force to Pairs::out (off: not written at all).
   bool pair_forces = true;

@@ -471,15 +471,18 @@ struct PairPass {
   }
 };
 
-// The boundary pairs' contributions in CSR order added to the spheres of chunks [a0, a1), the
-// totals also written to Particles::f / t when asked; returns the sum of |F_i| (unbalanced force).
+// The sum of |F_i| (unbalanced force) over the spheres of chunks [a0, a1), each total with its
+// boundary pairs' contributions added in CSR order. Asked for them (particle_forces), the totals
+// are also written to the loads and to Particles::f / t; otherwise the loads are left without
+// them, and the integrator adds them again as it reads the forces (the same additions), which
+// spares a write of every sphere's load.
 inline double add_boundary_pairs(std::size_t a0, std::size_t a1, const Pairs& pairs, SphereLoad* __restrict loads,
                                  Particles& p, bool particle_forces) {
   double u = 0.0;
   for (std::size_t i = a0; i < a1; ++i) {
     const SphereLoad A = with_boundary_pairs(loads[i], i, pairs);
-    loads[i] = A;
     if (particle_forces) {
+      loads[i] = A;
       p.f[0][i] = A.fx; p.f[1][i] = A.fy; p.f[2][i] = A.fz;
       p.t[0][i] = A.tx; p.t[1][i] = A.ty; p.t[2][i] = A.tz;
     }
@@ -529,8 +532,9 @@ void ForcePass::kernel(const Model& model, Particles& p, Pairs& pairs, const Cel
         errors[ch] = std::current_exception();  // raised after the parallel region
       }
     }
-    // boundary contributions in CSR order, then the SoA force / torque arrays (after every chunk
-    // has stored its boundary pairs); without sums the integrator does this while it reads the forces
+    // a pass with sums: every sphere's total with its boundary pairs in CSR order (after every
+    // chunk has stored them) for the unbalanced force, and the SoA force / torque arrays when
+    // asked; otherwise the integrator adds the boundary pairs while it reads the forces
     if constexpr (Stress) {
 #pragma omp barrier
       for (int qc = 0; qc < mine.count; ++qc) {
@@ -541,7 +545,7 @@ void ForcePass::kernel(const Model& model, Particles& p, Pairs& pairs, const Cel
   }
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
-  forces_at = !Stress ? ForcesAt::kLoadsWithoutBoundary : write_particles ? ForcesAt::kParticlesAndLoads : ForcesAt::kLoads;
+  forces_at = Stress && write_particles ? ForcesAt::kParticlesAndLoads : ForcesAt::kLoadsWithoutBoundary;
   if constexpr (Stress) {
     Sums s;
     const double iv = 1.0 / std::abs(H.determinant());

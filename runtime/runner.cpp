@@ -313,7 +313,7 @@ void Runner::export_packing(const std::string& path) const {
 void Runner::print_stage_end(const StageSpec& s, const Measure& m) {
   const double sw = wall_now() - stage_wall0_;
   const double ssteps = static_cast<double>(eng.step - stage_step0_);
-  const double steady = st.stage_step > 20 ? wall_now() - stage_wall20_ : 0.0;
+  const double steady = st.stage_step > 20 ? stage_wall_last_ - stage_wall20_ : 0.0;
   fmt::print("stage {} {}: done at step {} (t = {:.4g} s): p {:.3f} kPa, q {:.3f} kPa, porosity {:.4f}, "
              "coordination {:.3f} (mechanical {:.3f}), unbalanced {:.3g}; wall {:.3f} s, {:.1f} steps/s, "
              "{} contacts; steady wall {:.4f} s for the last {} steps\n",
@@ -437,7 +437,8 @@ int Runner::run() {
 #endif
     for (int k = 0; k < 3; ++k) st.eps[k] += -eng.L(k, k) * eng.dt;
     ++st.stage_step;
-    if (st.stage_step == 20) stage_wall20_ = wall_now();
+    stage_wall_last_ = wall_now();
+    if (st.stage_step == 20) stage_wall20_ = stage_wall_last_;
     progress(*s, false);
   }
   // A run resumed from its final checkpoint has every output already: the final frame and the

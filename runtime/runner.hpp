@@ -106,7 +106,9 @@ class Runner {
   double wall0_ = 0.0, last_progress_ = 0.0, stage_wall0_ = 0.0;
   ConvergenceEta eta_;  // the progress lines' ETA of stages without a fixed end
   std::int64_t stage_step0_ = 0;
-  double stage_wall20_ = 0.0;  // wall clock at the stage's 20th step (steady-state timing)
+  // steady-state timing: the wall clock at the end of the stage's 20th step and of its latest step
+  // (the stage-end force pass and measurement come after it and are not timed)
+  double stage_wall20_ = 0.0, stage_wall_last_ = 0.0;
   std::int64_t step_at_progress_ = 0;
   std::vector<Measure> stage_ends_;
   std::unique_ptr<WetCoupling> wet_;

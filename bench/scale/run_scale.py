@@ -7,7 +7,8 @@ contact at u* = 20 at the mean radius) on dense packings: the 1,000- and 10,000-
 bench/dem/prepare.toml (particles.count = 1000 / 10000), and the 10,000 one tiled k x k x k
 (bench/scale/tile_packing.py: 80,000, 270,000, 640,000 and 1,250,000 spheres). Every run's timing is
 munsat-run's "steady wall" (the strain_path stage's --steps steps after 20 warm-up steps, the same
-count at every size); ns per contact-step = wall / (steps x touching pairs at the end); memory =
+count at every size, without the stage-end measurement: wet, that one evaluates Eq. 4 over every
+bridge); ns per contact-step = wall / (steps x touching pairs at the end); memory =
 peak resident set (/usr/bin/time %M) / spheres. The thread count is fixed (MUNSAT_THREADS_FIXED=1:
 no switch to one thread on a busy machine). The runs go in rounds: each round runs every size,
 state and thread count once, in turn; the best of the rounds is kept. Paths may be relative to the directory the script is started from.

@@ -313,13 +313,15 @@ void Runner::export_packing(const std::string& path) const {
 void Runner::print_stage_end(const StageSpec& s, const Measure& m) {
   const double sw = wall_now() - stage_wall0_;
   const double ssteps = static_cast<double>(eng.step - stage_step0_);
-  const double steady = st.stage_step > 20 ? stage_wall_last_ - stage_wall20_ : 0.0;
+  // a run resumed after the stage's 20th step has no steady-state timing of it
+  const bool timed = st.stage_step > 20 && stage_wall20_ > 0.0;
+  const double steady = timed ? stage_wall_last_ - stage_wall20_ : 0.0;
   fmt::print("stage {} {}: done at step {} (t = {:.4g} s): p {:.3f} kPa, q {:.3f} kPa, porosity {:.4f}, "
              "coordination {:.3f} (mechanical {:.3f}), unbalanced {:.3g}; wall {:.3f} s, {:.1f} steps/s, "
              "{} contacts; steady wall {:.4f} s for the last {} steps\n",
              s.file_index, stage_name(s.type), eng.step, eng.time, m.p / 1e3, m.q / 1e3, m.porosity, m.z, m.z_mech,
              m.unbalanced, sw, sw > 0 ? ssteps / sw : 0.0, m.n_contacts, steady,
-             st.stage_step > 20 ? st.stage_step - 20 : 0);
+             timed ? st.stage_step - 20 : 0);
 }
 
 namespace {

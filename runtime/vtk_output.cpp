@@ -69,7 +69,7 @@ void write_particles(const std::string& path, const Engine& eng, const std::vect
   std::ostringstream o;
   o << kHeader << "<UnstructuredGrid><Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n<Points>"
     << "<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-  for (const Vec3& p : x) o << vec3(p[0], p[1], p[2]);
+  for (const Vec3& xk : x) o << vec3(xk[0], xk[1], xk[2]);
   o << "</DataArray></Points>\n<Cells><DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
   for (std::size_t k = 0; k < n; ++k) o << k << "\n";
   o << "</DataArray><DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";

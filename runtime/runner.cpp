@@ -313,8 +313,8 @@ void Runner::export_packing(const std::string& path) const {
 void Runner::print_stage_end(const StageSpec& s, const Measure& m) {
   const double sw = wall_now() - stage_wall0_;
   const double ssteps = static_cast<double>(eng.step - stage_step0_);
-  // a run resumed after the stage's 20th step has no steady-state timing of it
-  const bool timed = st.stage_step > 20 && stage_wall20_ > 0.0;
+  // no steady-state timing for a stage of 20 steps or fewer, or one resumed after its 20th step
+  const bool timed = stage_wall20_ > 0.0;
   const double steady = timed ? stage_wall_last_ - stage_wall20_ : 0.0;
   fmt::print("stage {} {}: done at step {} (t = {:.4g} s): p {:.3f} kPa, q {:.3f} kPa, porosity {:.4f}, "
              "coordination {:.3f} (mechanical {:.3f}), unbalanced {:.3g}; wall {:.3f} s, {:.1f} steps/s, "

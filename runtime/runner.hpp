@@ -106,8 +106,8 @@ class Runner {
   double wall0_ = 0.0, last_progress_ = 0.0, stage_wall0_ = 0.0;
   ConvergenceEta eta_;  // the progress lines' ETA of stages without a fixed end
   std::int64_t stage_step0_ = 0;
-  // steady-state timing: the wall clock at the end of the stage's 20th step and of its latest step
-  // (the stage-end force pass and measurement come after it and are not timed)
+  // steady-state timing: the wall clock at the end of the stage's 20th step (0 until then) and of
+  // its latest step (the stage-end force pass and measurement come after it and are not timed)
   double stage_wall20_ = 0.0, stage_wall_last_ = 0.0;
   std::int64_t step_at_progress_ = 0;
   std::vector<Measure> stage_ends_;

@@ -143,6 +143,7 @@ void Runner::start_stage() {
   if (!is_servo(s.type)) eng.L.setZero();
   eng.update_dt();
   stage_wall0_ = wall_now();
+  stage_wall20_ = 0.0;  // set at this stage's 20th step (never, for a stage resumed after it)
   stage_step0_ = eng.step;
   if (!opt.quiet)
     fmt::print("stage {} {}: start at step {}, dt {:.4g} s\n", s.file_index, stage_name(s.type), eng.step, eng.dt);

@@ -425,13 +425,15 @@ Scene parse_scene(const std::string& text, const std::string& source,
       const std::optional<StageType> parsed = parse_stage_type(type);
       if (!parsed) throw InputError(pre + ".type", "\"" + type + "\"", "one of " + stage_type_list());
       st.type = *parsed;
-      st.max_steps = st.type == StageType::wet
-                         ? r.integer("max_steps", st.max_steps, 0, INT64_MAX, "an integer >= 0 (0: impose u_c only)")
-                         : r.integer("max_steps", st.max_steps, 1, INT64_MAX, "an integer >= 1");
-      std::string allowed = "type, skip, max_steps";
+      // a generate stage takes no DEM steps (its own limits: runtime/packing.hpp), so max_steps and
+      // damping are not its keys
+      std::string allowed = "type, skip";
       if (st.type != StageType::generate) {
+        st.max_steps = st.type == StageType::wet
+                           ? r.integer("max_steps", st.max_steps, 0, INT64_MAX, "an integer >= 0 (0: impose u_c only)")
+                           : r.integer("max_steps", st.max_steps, 1, INT64_MAX, "an integer >= 1");
         if (r.get("damping")) st.damping = r.num("damping", 0.0, 0, 1, true, false, "[0, 1) (Cundall damping of this stage)");
-        allowed += ", damping";
+        allowed += ", max_steps, damping";
       }
       auto servo = [&]() {
         st.p_given = r.get("p") != nullptr;

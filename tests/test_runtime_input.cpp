@@ -108,6 +108,8 @@ type = "stabilize"
       {"stage_damping", replace(kBase, "p = 20e3", "p = 20e3\ndamping = 1.0"), "stage.1.damping", {}},
       {"generate_damping", replace(kBase, "type = \"generate\"", "type = \"generate\"\ndamping = 0.5"),
        "stage.0.damping", {}},
+      {"generate_max_steps", replace(kBase, "type = \"generate\"", "type = \"generate\"\nmax_steps = 10"),
+       "stage.0.max_steps", {}},
       {"skip_not_bool", kBase, "stage.2.skip", {"stage.2.skip=1"}},
       {"skip_generate", kBase, "stage.1.type", {"stage.0.skip=true"}},
       {"porosity", replace(kBase, "type = \"generate\"", "type = \"generate\"\nporosity = 1.5"), "stage.0.porosity", {}},

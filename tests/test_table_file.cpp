@@ -299,7 +299,7 @@ TEST(TableGenerate, FoldSlopeMatchesAForwardDifferenceOfTheNodes) {
     const std::vector<double> s{0.0, h, 2 * h, 3 * h, 4 * h, 1.0};
     const auto c = munsat::tablegen::solve_curve(par, 1e-10, s, {});
     ASSERT_TRUE(c.problem.empty()) << c.problem;
-    for (const auto [q, dq] : {std::pair{ts::kForce, ts::kDForceDs}, std::pair{ts::kVolume, ts::kDVolumeDs}}) {
+    for (const auto& [q, dq] : {std::pair{ts::kForce, ts::kDForceDs}, std::pair{ts::kVolume, ts::kDVolumeDs}}) {
       const double fd = (-25 * c.value(0, q) + 48 * c.value(1, q) - 36 * c.value(2, q) + 16 * c.value(3, q) -
                          3 * c.value(4, q)) / (12 * h);
       EXPECT_NEAR(c.value(0, dq), fd, 5e-6 * std::abs(fd)) << "u* " << par.ustar << " theta " << par.theta_deg << " q " << q;

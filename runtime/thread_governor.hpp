@@ -1,11 +1,21 @@
 #pragma once
-// Threads that hold up on a busy machine: while a run asks for T > 1 threads, after its first
-// kProbe steps and then every second the next kProbe steps run with the other count (1 if it runs with T, T if it runs with 1), and the
-// count whose median step time was lower is kept for the next second. On a quiet machine T
-// threads win every probe (the probes cost ~1 % of the steps at 1 thread); when other processes
-// hold the cores and T threads lose their barriers to the scheduler, the run goes on with one
-// thread until T are faster again. Results do not depend on the thread count (bitwise: fixed
-// chunks, runtime/force_pass.hpp), so switching between steps changes only the speed.
+// Threads that hold up on a busy machine: while a run asks for T > 1 threads, now and then a few
+// steps (a probe) run with the other count (1 if it runs with T, T if it runs with 1), and the
+// count whose median step time was lower is kept until the next probe. On a quiet machine T
+// threads win every probe; when other processes hold the cores and T threads lose their barriers
+// to the scheduler, the run goes on with one thread until T are faster again. Results do not
+// depend on the thread count (bitwise: fixed chunks, runtime/force_pass.hpp), so switching
+// between steps changes only the speed.
+//
+// What a probe costs is bounded whatever a step takes: a probe is kProbe steps, fewer (at least
+// kProbeMin) when steps are long (about kProbeTime seconds of steps at the kept count), and the
+// next one starts kPeriod seconds after the last one, or later, so that its extra time (its steps
+// at the other count's median of the last probe, or at twice the kept count's before the first
+// probe) is at most kShare of the time from the last probe's end, but never more than kMaxPeriod
+// after it.
+// So 10^4 spheres (steps of ~0.5 ms) probe 16 steps every second; 1.25 x 10^6 spheres (steps of
+// ~0.07 s at 2 threads, ~0.13 s at 1) probe 3 steps every ~10 s, and take that long to notice a
+// change of the machine's load.
 //
 // A change of the thread count made outside (omp_set_num_threads between steps) restarts the
 // governor with that count. MUNSAT_THREADS_FIXED=1 in the environment turns it off (benchmarks
@@ -23,8 +33,12 @@ namespace munsat::runtime {
 
 class ThreadGovernor {
  public:
-  static constexpr int kProbe = 16;             // steps per probe, and the samples compared
-  static constexpr double kPeriod = 1.0;        // s between probes
+  static constexpr int kProbe = 16;             // most steps per probe, and the samples kept per count
+  static constexpr int kProbeMin = 3;           // fewest steps per probe (a median of 3)
+  static constexpr double kProbeTime = 0.05;    // s: a probe's length at the kept count's step time
+  static constexpr double kPeriod = 1.0;        // s: least time between probes
+  static constexpr double kShare = 0.02;        // a probe's cost at most this share of the time between probes
+  static constexpr double kMaxPeriod = 60.0;    // s: most time between probes (a change of load is seen within it)
   static constexpr std::size_t kSerial = 1000;  // spheres up to which the passes run serially anyway
 
   // Before each step of a system of n spheres: the time of the previous step is recorded and the
@@ -44,10 +58,20 @@ class ThreadGovernor {
     ++steps_;
     if (probing_ > 0) {
       if (--probing_ == 0) decide(now);
-    } else if (now - phase_start_ >= kPeriod && count_[one_] >= kProbe) {
-      probing_ = kProbe + 1;  // the first step after a switch is not compared (threads wake up)
-      count_[!one_] = 0;
-      skip_ = true;
+    } else if (now - phase_start_ >= kPeriod && count_[one_] >= kProbeMin) {
+      // the probe's length and the time since the last one, from the kept count's median step
+      const double t = median(one_);
+      const double fit = t > 0.0 ? std::min(kProbeTime / t, static_cast<double>(kProbe)) : kProbe;
+      const int len = std::clamp(static_cast<int>(fit), kProbeMin, kProbe);
+      // what the probe would cost: its len + 1 steps (the first is not compared) at the other
+      // count's time of the last probe (twice the kept count's before the first one)
+      const double cost = (len + 1) * (other_t_ > 0.0 ? std::max(other_t_ - t, 0.0) : t);
+      const double period = std::clamp(cost / kShare, kPeriod, kMaxPeriod);
+      if (count_[one_] >= len && now - phase_start_ >= period) {
+        probing_ = len + 1;  // the first step after a switch is not compared (threads wake up)
+        count_[!one_] = 0;
+        skip_ = true;
+      }
     }
     const bool run_one = probing_ > 0 ? !one_ : one_;
     if (run_one != ran_one_ || skip_) {
@@ -74,8 +98,9 @@ class ThreadGovernor {
     skip_ = false;
     have_prev_ = false;
     count_[0] = count_[1] = 0;
+    other_t_ = 0.0;
     last_ = now;
-    phase_start_ = now - kPeriod;  // the first probe as soon as there are kProbe samples
+    phase_start_ = now - kPeriod;  // the first probe as soon as its period allows
   }
 
   void record(bool one, double dt) {
@@ -93,9 +118,13 @@ class ThreadGovernor {
   }
 
   void decide(double now) {
-    if (count_[!one_] > 0 && count_[one_] > 0 && median(!one_) < median(one_)) {
-      one_ = !one_;
-      count_[one_] = std::min(count_[one_], kProbe);
+    if (count_[!one_] > 0 && count_[one_] > 0) {
+      const double probed = median(!one_), kept = median(one_);
+      other_t_ = std::max(probed, kept);  // the count not kept, for the next probe's cost
+      if (probed < kept) {
+        one_ = !one_;
+        count_[one_] = std::min(count_[one_], kProbe);
+      }
     }
     count_[!one_] = 0;  // the next probe measures the other count afresh
     phase_start_ = now;
@@ -112,6 +141,7 @@ class ThreadGovernor {
   std::array<std::array<double, kProbe>, 2> times_{};
   std::array<int, 2> count_{};
   double last_ = 0.0, phase_start_ = 0.0;
+  double other_t_ = 0.0;   // median step time (s) of the count not kept, at the last probe (0: none yet)
   std::int64_t steps_ = 0, steps_one_ = 0;
 };
 

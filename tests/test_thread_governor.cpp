@@ -34,7 +34,7 @@ TEST(ThreadGovernor, KeepsTheThreadsWhileTheyAreFaster) {
   ThreadGovernor g;
   double now = 100.0;
   const double one = simulate(g, now, 20.0, 2e-3, 1.1e-3);
-  EXPECT_LT(one, 0.05);  // only the probes: 16 steps a second
+  EXPECT_LT(one, 0.05);  // only the probes: 16 steps a second or less
   EXPECT_EQ(g.fraction_one_thread(), 0.0);
   EXPECT_EQ(g.requested(), 2);
 }
@@ -49,6 +49,37 @@ TEST(ThreadGovernor, OneThreadWhileThatIsFasterAndBack) {
   EXPECT_EQ(g.requested(), 2);
   EXPECT_GT(g.fraction_one_thread(), 0.1);
   EXPECT_LT(g.fraction_one_thread(), 0.5);
+}
+
+// Long steps (10^6 spheres: ~0.07 s at 2 threads, ~0.13 s at 1): a probe of kProbeMin steps, and
+// probes far enough apart that they cost at most kShare (2 %) of the time against two threads
+// throughout (probing 16 one-thread steps every second would run most steps with one thread).
+TEST(ThreadGovernor, LongStepsProbeAtABoundedCost) {
+  omp_set_num_threads(2);
+  ThreadGovernor g;
+  double now = 0.0;
+  const double t_one = 0.13, t_many = 0.066, seconds = 1200.0;
+  std::int64_t steps = 0;
+  const double end = now + seconds;
+  while (now < end) {
+    g.before_step(1000000, now);
+    now += omp_get_max_threads() == 1 ? t_one : t_many;
+    ++steps;
+  }
+  // the steps two threads would have run in that time, less kShare of them
+  EXPECT_GT(static_cast<double>(steps), (1.0 - ThreadGovernor::kShare) * seconds / t_many);
+  EXPECT_EQ(g.fraction_one_thread(), 0.0);
+  EXPECT_EQ(g.requested(), 2);
+}
+
+// Long steps on a busy machine: two threads three times slower than one are left within the
+// longest period between probes.
+TEST(ThreadGovernor, LongStepsStillLeaveABusyMachine) {
+  omp_set_num_threads(2);
+  ThreadGovernor g;
+  double now = 0.0;
+  EXPECT_GT(simulate(g, now, 10.0 * ThreadGovernor::kMaxPeriod, 0.13, 0.4, 1000000), 0.8);
+  EXPECT_EQ(g.requested(), 2);
 }
 
 TEST(ThreadGovernor, ACountSetOutsideRestartsIt) {

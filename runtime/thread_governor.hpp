@@ -12,10 +12,9 @@
 // next one starts kPeriod seconds after the last one, or later, so that its extra time (its steps
 // at the other count's median of the last probe, or at twice the kept count's before the first
 // probe) is at most kShare of the time from the last probe's end, but never more than kMaxPeriod
-// after it.
-// So 10^4 spheres (steps of ~0.5 ms) probe 16 steps every second; 1.25 x 10^6 spheres (steps of
-// ~0.065 s at 2 threads, ~0.125 s at 1) probe 3 steps about every 13 s, and take that long to
-// notice a change of the machine's load.
+// after it. So 10^4 spheres (steps of ~0.5 ms) probe 16 steps every second; 1.25 x 10^6 spheres
+// (steps of ~0.065 s at 2 threads, ~0.125 s at 1) probe 3 steps about every 13 s, and take that
+// long to notice a change of the machine's load.
 //
 // A change of the thread count made outside (omp_set_num_threads between steps) restarts the
 // governor with that count. MUNSAT_THREADS_FIXED=1 in the environment turns it off (benchmarks

@@ -206,22 +206,27 @@ void Engine::coordination(double& z, double& z_mech, std::int64_t& n_contacts,
   for (std::size_t k = 0; k < pairs.size(); ++k)
     if (pairs.touching[k]) { ++cnt[pairs.i[k]]; ++cnt[pairs.j[k]]; ++n_contacts; }
   z = n ? 2.0 * static_cast<double>(n_contacts) / static_cast<double>(n) : 0.0;
-  // remove rattlers (< 2 contacts) iteratively
+  // Remove rattlers (< 2 contacts) until every sphere left has 2 or more: a sphere removed takes
+  // its contacts with it, which may make a neighbour a rattler in turn. The spheres left do not
+  // depend on the order of removal (the largest set in which each keeps >= 2 contacts), so a work
+  // list visits each sphere and contact once.
   std::vector<char> gone(n, 0);
-  bool changed = true;
+  std::vector<std::size_t> work;
+  for (std::size_t i = 0; i < n; ++i)
+    if (cnt[i] < 2) { gone[i] = 1; work.push_back(i); }
   std::int64_t nc = n_contacts;
-  while (changed) {
-    changed = false;
-    for (std::size_t i = 0; i < n; ++i)
-      if (!gone[i] && cnt[i] < 2) {
-        gone[i] = 1; changed = true;
-        for (std::int32_t e = pairs.off[i]; e < pairs.off[i + 1]; ++e) {
-          const std::int32_t k = pairs.ent[e] >> 1;
-          if (!pairs.touching[k]) continue;
-          const std::int32_t o = (pairs.ent[e] & 1) ? pairs.i[k] : pairs.j[k];
-          if (!gone[o]) { --cnt[o]; --cnt[i]; --nc; }
-        }
-      }
+  while (!work.empty()) {
+    const std::size_t i = work.back();
+    work.pop_back();
+    for (std::int32_t e = pairs.off[i]; e < pairs.off[i + 1]; ++e) {
+      const std::int32_t k = pairs.ent[e] >> 1;
+      if (!pairs.touching[k]) continue;
+      const auto o = static_cast<std::size_t>((pairs.ent[e] & 1) ? pairs.i[k] : pairs.j[k]);
+      if (cnt[o] < 0) continue;  // a contact already taken away with o
+      --nc;
+      if (--cnt[o] < 2 && !gone[o]) { gone[o] = 1; work.push_back(o); }
+    }
+    cnt[i] = -1;  // its contacts are gone
   }
   n_rattlers = std::count(gone.begin(), gone.end(), 1);
   const std::int64_t nm = static_cast<std::int64_t>(n) - n_rattlers;

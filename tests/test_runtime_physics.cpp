@@ -323,3 +323,31 @@ TEST(RuntimePhysics, ContactForcesKeptOnlyWhenAskedForSumToTheParticleForces) {
   for (std::size_t i = 0; i < n; ++i)
     for (int d = 0; d < 3; ++d) EXPECT_NEAR(from_pairs[i][d], e1.particles().f[d][i], 1e-12 * fmax) << "sphere " << i;
 }
+
+TEST(RuntimePhysics, RattlersAreRemovedUntilEverySphereLeftHasTwoContacts) {
+  // Touching spheres (centres 1.99 mm apart, radii 1 mm: overlaps of 0.5 % of d) in four groups whose
+  // mechanical coordination is known by hand: a chain of four (each end has one contact, so the
+  // chain goes sphere by sphere), a triangle (every sphere two contacts: kept), a tail of two
+  // hanging from one of the triangle's spheres (its last sphere one contact, then the other), and
+  // an isolated sphere. Left: the triangle, 3 spheres with 3 contacts.
+  const double r = 1e-3, s = 1.99e-3;
+  const double h = s * std::sqrt(3.0) / 2.0;
+  const Vec3 a(0.010, 0.010, 0.012);
+  std::vector<Vec3> x;
+  for (int k = 0; k < 4; ++k) x.emplace_back(0.003 + k * s, 0.003, 0.003);  // chain
+  x.push_back(a);
+  x.push_back(a + Vec3(s, 0.0, 0.0));
+  x.push_back(a + Vec3(s / 2.0, h, 0.0));                      // triangle
+  x.push_back(a - Vec3(s, 0.0, 0.0));
+  x.push_back(a - Vec3(2.0 * s, 0.0, 0.0));                    // tail
+  x.emplace_back(0.016, 0.016, 0.003);                         // isolated
+  Engine e = make(Vec3(0.02, 0.02, 0.02), x, std::vector<double>(x.size(), r));
+  e.compute_forces();
+  double z = 0.0, z_mech = 0.0;
+  std::int64_t n_contacts = 0, n_rattlers = 0;
+  e.coordination(z, z_mech, n_contacts, n_rattlers);
+  EXPECT_EQ(n_contacts, 8);  // chain 3, triangle 3, tail 2
+  EXPECT_DOUBLE_EQ(z, 2.0 * 8.0 / 10.0);
+  EXPECT_EQ(n_rattlers, 7);
+  EXPECT_DOUBLE_EQ(z_mech, 2.0);
+}

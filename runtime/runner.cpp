@@ -328,7 +328,9 @@ namespace {
 // "" unless the run went on with one thread for part of its steps (a busy machine)
 std::string one_thread_note(const ThreadGovernor& g) {
   const double f = g.fraction_one_thread();
-  return f > 0.0 ? fmt::format(" (1 thread in {:.0f} % of the steps: faster on this busy machine)", 100.0 * f) : "";
+  if (f <= 0.0) return "";
+  const std::string share = f < 0.01 ? std::string("under 1 %") : fmt::format("{:.0f} %", 100.0 * f);
+  return fmt::format(" (1 thread in {} of the steps: faster on this busy machine)", share);
 }
 }  // namespace
 

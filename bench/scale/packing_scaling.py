@@ -87,6 +87,9 @@ def run_one(munsat, work, scene, start, n, threads, por, seed):
     m = re.search(r"finished \d+ stages, (\d+) steps in ([\d.]+) s", text)
     if m:
         rec["steps"] = int(m.group(1))
+    # the share of the steps the thread governor (runtime/thread_governor.hpp) kept on one thread
+    m = re.search(r"thread\(s\) \(1 thread in (under 1|\d+) % of the steps", text)
+    rec["one_thread_share"] = f"{m.group(1)} %" if m else "0 %"
     m = re.search(r"quench: (\d+) iterations, (\d+) list builds, ([\d.]+) s", text)
     if m:
         rec["quench_iterations"], rec["quench_s"] = int(m.group(1)), float(m.group(3))
@@ -104,13 +107,13 @@ def run_one(munsat, work, scene, start, n, threads, por, seed):
 
 
 def table(recs):
-    rows = ["| run | start | seed | N | threads | steps | wall s | CPU s | quench it. / s | porosity | z (mech) | p kPa | unbal. | load before -> after | date |",
-            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    rows = ["| run | start | seed | N | threads | 1 thread (share of steps) | steps | wall s | CPU s | quench it. / s | porosity | z (mech) | p kPa | unbal. | load before -> after | date |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in recs:
         last = r["stages"][-1] if r["stages"] else {}
         q = f"{r.get('quench_iterations', '')} / {r.get('quench_s', '')}" if "quench_iterations" in r else "-"
         rows.append(f"| {r['scene']} | {r['start']}{' ' + str(r['porosity_start']) if r['porosity_start'] else ''} | {r.get('seed') if r.get('seed') is not None else 'scene'} | {r['n']} | "
-                    f"{r['threads']} | {r.get('steps', '?')} | {r['wall_s']} | {r['cpu_s']} | {q} | "
+                    f"{r['threads']} | {r.get('one_thread_share', '?')} | {r.get('steps', '?')} | {r['wall_s']} | {r['cpu_s']} | {q} | "
                     f"{last.get('porosity', '?')} | {last.get('z', '?')} ({last.get('z_mech', '?')}) | {last.get('p_kPa', '?')} | "
                     f"{last.get('unbalanced', '?')} | {r['load_before'][0]} -> {r['load_after'][0]} | {r['date']} |")
     return "\n".join(rows)

@@ -325,11 +325,11 @@ TEST(RuntimePhysics, ContactForcesKeptOnlyWhenAskedForSumToTheParticleForces) {
 }
 
 TEST(RuntimePhysics, RattlersAreRemovedUntilEverySphereLeftHasTwoContacts) {
-  // Touching spheres (centres 1.99 mm apart, radii 1 mm: overlaps of 0.5 % of d) in four groups whose
-  // mechanical coordination is known by hand: a chain of four (each end has one contact, so the
-  // chain goes sphere by sphere), a triangle (every sphere two contacts: kept), a tail of two
-  // hanging from one of the triangle's spheres (its last sphere one contact, then the other), and
-  // an isolated sphere. Left: the triangle, 3 spheres with 3 contacts.
+  // Touching spheres (radii 1 mm, centres 1.99 mm apart: overlaps of 0.5 % of d) in four groups
+  // whose mechanical coordination is known by hand: a chain of four (each end has one contact,
+  // so the chain goes sphere by sphere), a triangle (every sphere two contacts: kept), a tail of
+  // two hanging from one of the triangle's spheres (its last sphere one contact, then the other),
+  // and an isolated sphere. Left: the triangle, 3 spheres with 3 contacts.
   const double r = 1e-3, s = 1.99e-3;
   const double h = s * std::sqrt(3.0) / 2.0;
   const Vec3 a(0.010, 0.010, 0.012);
